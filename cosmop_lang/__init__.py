@@ -1,0 +1,1 @@
+"""cosmop-lang: a compiler for CLTLB(D) task specifications for mobile robots."""
