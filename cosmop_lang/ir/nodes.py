@@ -1,0 +1,138 @@
+"""IR nodes: one small immutable `Node` class for formulas and terms, with s-expression reprs.
+
+A node is an operator name (`op`), a tuple of child nodes (`args`), an operator-specific payload
+(`attr`: a name, a number, a relation) and the `span` it came from. The same class serves the
+surface AST (names, calls, quantifiers, chains) and the core IR after expansion (variables,
+numbers, comparisons); `SURFACE_OPS` and `CORE_OPS` list which operators each stage may hold.
+Nodes compare by identity; `Interner` hash-conses core nodes so equal subtrees are shared.
+"""
+
+from __future__ import annotations
+
+from fractions import Fraction
+from typing import Any, Iterator
+
+from ..source import Span
+
+#: unary temporal operators on formulas
+UNARY_TEMPORAL = frozenset({"X", "wX", "Y", "Z", "F", "G", "O", "H"})
+#: binary temporal operators on formulas
+BINARY_TEMPORAL = frozenset({"U", "W", "R", "M", "S", "T"})
+BOOL_CONNECTIVES = frozenset({"not", "and", "or", "implies", "iff"})
+ARITH_OPS = frozenset({"neg", "add", "sub", "mul", "div", "min", "max", "abs", "ite"})
+SHIFTS = frozenset({"next", "prev", "wnext", "wprev"})
+RELATIONS = ("==", "!=", "<", "<=", ">", ">=")
+
+CORE_OPS = (
+    frozenset({"bool", "num", "var", "member", "cmp", "last0", "lastf", "shift"})
+    | UNARY_TEMPORAL
+    | BINARY_TEMPORAL
+    | BOOL_CONNECTIVES
+    | ARITH_OPS
+)
+SURFACE_OPS = CORE_OPS | frozenset(
+    {"name", "field", "index", "call", "chain", "forall", "exists", "setref", "setlit"}
+)
+
+
+class Node:
+    """An immutable IR node; see the module docstring."""
+
+    __slots__ = ("op", "args", "attr", "span")
+
+    op: str
+    args: tuple["Node", ...]
+    attr: Any
+    span: Span | None
+
+    def __init__(
+        self, op: str, args: tuple["Node", ...] = (), attr: Any = None, span: Span | None = None
+    ) -> None:
+        object.__setattr__(self, "op", op)
+        object.__setattr__(self, "args", args)
+        object.__setattr__(self, "attr", attr)
+        object.__setattr__(self, "span", span)
+
+    def __setattr__(self, name: str, value: Any) -> None:
+        raise AttributeError("IR nodes are immutable")
+
+    def __repr__(self) -> str:
+        return to_sexpr(self)
+
+
+def _atom_text(node: Node) -> str:
+    a = node.attr
+    if node.op == "num":
+        return str(a) if isinstance(a, Fraction) else repr(a)
+    if node.op == "bool":
+        return "true" if a else "false"
+    if node.op in ("name", "var"):
+        return str(a)
+    if node.op == "member":
+        return str(a[1])
+    return node.op
+
+
+def to_sexpr(root: Node, with_spans: bool = False) -> str:
+    """The node as an s-expression, e.g. `(U p (cmp <= c 3))`; iterative, so depth is no limit."""
+    out: list[str] = []
+    stack: list[Any] = [root]
+    while stack:
+        item = stack.pop()
+        if isinstance(item, str):
+            out.append(item)
+            continue
+        node: Node = item
+        if not node.args and node.op in ("num", "bool", "name", "var", "member", "last0"):
+            out.append(_atom_text(node))
+            continue
+        head = node.op
+        if node.attr is not None and node.op not in ("num", "bool"):
+            attr = node.attr
+            if isinstance(attr, tuple):
+                attr = " ".join(map(str, attr))
+            head = f"{head} {attr}"
+        if with_spans and node.span is not None:
+            head = f"{head} @{node.span.line}:{node.span.column}"
+        out.append("(" + head)
+        stack.append(")")
+        for child in reversed(node.args):
+            stack.append(child)
+            stack.append(" ")
+    return "".join(out)
+
+
+def walk_postorder(root: Node) -> Iterator[Node]:
+    """Every distinct node reachable from `root` (by identity), children before parents."""
+    seen: set[int] = set()
+    stack: list[tuple[Node, bool]] = [(root, False)]
+    while stack:
+        node, expanded = stack.pop()
+        if expanded:
+            yield node
+            continue
+        if id(node) in seen:
+            continue
+        seen.add(id(node))
+        stack.append((node, True))
+        for child in reversed(node.args):
+            if id(child) not in seen:
+                stack.append((child, False))
+
+
+class Interner:
+    """Hash-consing for core nodes: `make` returns the existing node for an equal (op, attr, args)."""
+
+    def __init__(self) -> None:
+        self._table: dict[tuple[Any, ...], Node] = {}
+
+    def make(self, op: str, args: tuple[Node, ...] = (), attr: Any = None, span: Span | None = None) -> Node:
+        key = (op, attr, tuple(map(id, args)))
+        node = self._table.get(key)
+        if node is None:
+            node = Node(op, args, attr, span)
+            self._table[key] = node
+        return node
+
+    def __len__(self) -> int:
+        return len(self._table)

@@ -1,0 +1,100 @@
+"""Text to Lark parse tree: the grammar loaded once, syntax errors turned into located messages."""
+
+from __future__ import annotations
+
+from functools import cache
+
+from lark import Lark, Token, Tree
+from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput, UnexpectedToken
+
+from ..errors import SyntaxError_
+from ..resources import data_dir
+from ..source import Source
+
+KEYWORDS = frozenset(
+    "X wX Y Z F G O H U W R M S T not and or implies iff eventually always once historically "
+    "until since release true false last next prev wnext wprev min max abs ite forall exists in "
+    "var const set enum def spec bound bool int real import scene primitive frame init".split()
+)
+
+_TERMINAL_WORDS = {
+    "NAME": "a name",
+    "NUMBER": "a number",
+    "$END": "end of input",
+}
+
+
+@cache
+def grammar_parser() -> Lark:
+    """The LALR parser for `grammar/cltl.lark`, built once per process."""
+    text = (data_dir("grammar") / "cltl.lark").read_text(encoding="utf-8")
+    return Lark(text, parser="lalr", propagate_positions=True, maybe_placeholders=True)
+
+
+def parse_tree(source: Source) -> Tree:
+    """Parse a whole file into a Lark tree, or raise a located `SyntaxError_`."""
+    parser = grammar_parser()
+    try:
+        return parser.parse(source.text)
+    except UnexpectedInput as e:
+        raise _syntax_error(source, e, parser) from None
+
+
+def _describe_terminal(name: str, parser: Lark) -> str:
+    if name in _TERMINAL_WORDS:
+        return _TERMINAL_WORDS[name]
+    try:
+        term = parser.get_terminal(name)
+    except KeyError:
+        return name
+    pattern = term.pattern
+    if pattern.type == "str":
+        return f"`{pattern.value}`"
+    return name.lower()
+
+
+def _expected_text(expected: set[str] | frozenset[str], parser: Lark) -> str:
+    words = sorted({_describe_terminal(t, parser) for t in expected})
+    # a long list of operators after a complete operand says little: summarise it
+    if len(words) > 8:
+        if "`&`" in words or "`+`" in words:
+            return "an operator (such as `&`, `U` or `+`), `)` or the next statement"
+        if "a name" in words or "a number" in words:
+            return "a formula or term (a name, a number, `(`, or an operator such as `!` or `F`)"
+        return ", ".join(words[:8]) + ", ..."
+    if len(words) == 1:
+        return words[0]
+    return ", ".join(words[:-1]) + " or " + words[-1]
+
+
+def _syntax_error(source: Source, e: UnexpectedInput, parser: Lark) -> SyntaxError_:
+    text = source.text
+    if isinstance(e, UnexpectedToken):
+        tok: Token = e.token
+        if tok.type == "$END":
+            start = len(text.rstrip()) if text.strip() else 0
+            span = source.span(max(0, start - 1), start) if start else source.span(0, 0)
+            msg = f"unexpected end of input; expected {_expected_text(e.expected, parser)}"
+            return SyntaxError_(msg, span)
+        start = tok.start_pos if tok.start_pos is not None else 0
+        if text.startswith("/*", start):
+            return SyntaxError_("unterminated block comment `/*`", source.span(start, start + 2))
+        span = source.span(start, tok.end_pos if tok.end_pos is not None else start + 1)
+        value = str(tok)
+        expected = _expected_text(e.expected, parser)
+        hint = None
+        if value in KEYWORDS and "NAME" in e.expected:
+            hint = f"`{value}` is a reserved word; choose another name"
+        return SyntaxError_(f"unexpected `{value}`; expected {expected}", span, hint=hint)
+    if isinstance(e, UnexpectedCharacters):
+        pos = e.pos_in_stream
+        ch = text[pos] if pos < len(text) else ""
+        span = source.span(pos, pos + 1)
+        if text.startswith("/*", pos):
+            return SyntaxError_("unterminated block comment `/*`", span)
+        shown = ch if ch.isprintable() else f"U+{ord(ch):04X}"
+        return SyntaxError_(f"unexpected character `{shown}`", span)
+    if isinstance(e, UnexpectedEOF):
+        start = len(text)
+        return SyntaxError_("unexpected end of input", source.span(max(0, start - 1), start))
+    return SyntaxError_(str(e).splitlines()[0], source.span(0, 0))
