@@ -66,8 +66,11 @@ def _atom_text(node: Node) -> str:
         return str(a) if isinstance(a, Fraction) else repr(a)
     if node.op == "bool":
         return "true" if a else "false"
-    if node.op in ("name", "var"):
+    if node.op == "name":
         return str(a)
+    if node.op == "var":
+        name, index = a
+        return f"{name}[{','.join(index)}]" if index else name
     if node.op == "member":
         return str(a[1])
     return node.op

@@ -1,0 +1,249 @@
+"""An evaluator of CLTLB(D) written from the semantics, never from the encoding.
+
+Given a concrete trace (a value for every variable at every instant 0..K) it computes the truth
+of a core formula at every instant by the definitions of docs/language.md: φ U ψ holds at k
+when some i in [k, K] has ψ and φ holds on [k, i); F, G, R, W, M and their past twins are
+expanded through their definitions in terms of U and S; an atom is judged by following every
+path from it down through its shifts. It shares no code with `temporal.lower`.
+"""
+
+from __future__ import annotations
+
+from fractions import Fraction
+from typing import Any, Callable
+
+from ..ir.nodes import Node, walk_postorder
+
+Values = dict[tuple[str, tuple[str, ...]], list[Any]]
+
+
+class Evaluator:
+    """Truth values of core formulas over one concrete trace of length K+1."""
+
+    def __init__(self, values: Values, bound: int, enum_index: dict[str, int]) -> None:
+        self.values = values
+        self.K = bound
+        self.enum_index = enum_index
+        self._truth: dict[int, list[bool]] = {}
+
+    def holds(self, formula: Node, k: int = 0) -> bool:
+        return self.truth(formula)[k]
+
+    def truth(self, formula: Node) -> list[bool]:
+        """The truth value of `formula` at each instant 0..K."""
+        memo = self._truth
+        if id(formula) not in memo:
+            for n in walk_postorder(formula):
+                if id(n) in memo or n.op not in _FORMULA_RULES:
+                    continue
+                memo[id(n)] = _FORMULA_RULES[n.op](self, n)
+        return memo[id(formula)]
+
+    # ---- formulas ----
+    def _kid(self, n: Node, i: int = 0) -> list[bool]:
+        return self._truth[id(n.args[i])]
+
+    def _until(self, phi: list[bool], psi: list[bool], k: int) -> bool:
+        return any(psi[i] and all(phi[j] for j in range(k, i)) for i in range(k, self.K + 1))
+
+    def _since(self, phi: list[bool], psi: list[bool], k: int) -> bool:
+        return any(psi[i] and all(phi[j] for j in range(i + 1, k + 1)) for i in range(0, k + 1))
+
+    def _instants(self) -> range:
+        return range(self.K + 1)
+
+    def f_bool(self, n: Node) -> list[bool]:
+        return [bool(n.attr)] * (self.K + 1)
+
+    def f_var(self, n: Node) -> list[bool]:
+        return [bool(v) for v in self.values[n.attr]]
+
+    def f_not(self, n: Node) -> list[bool]:
+        return [not v for v in self._kid(n)]
+
+    def f_and(self, n: Node) -> list[bool]:
+        kids = [self._truth[id(a)] for a in n.args]
+        return [all(c[k] for c in kids) for k in self._instants()]
+
+    def f_or(self, n: Node) -> list[bool]:
+        kids = [self._truth[id(a)] for a in n.args]
+        return [any(c[k] for c in kids) for k in self._instants()]
+
+    def f_implies(self, n: Node) -> list[bool]:
+        a, b = self._kid(n, 0), self._kid(n, 1)
+        return [(not x) or y for x, y in zip(a, b)]
+
+    def f_iff(self, n: Node) -> list[bool]:
+        a, b = self._kid(n, 0), self._kid(n, 1)
+        return [x == y for x, y in zip(a, b)]
+
+    def f_last0(self, n: Node) -> list[bool]:
+        return [k == self.K for k in self._instants()]
+
+    def f_lastf(self, n: Node) -> list[bool]:
+        # last(φ) = F(last & φ)
+        a = self._kid(n)
+        both = [k == self.K and a[k] for k in self._instants()]
+        true = [True] * (self.K + 1)
+        return [self._until(true, both, k) for k in self._instants()]
+
+    def f_X(self, n: Node) -> list[bool]:
+        a = self._kid(n)
+        return [k < self.K and a[k + 1] for k in self._instants()]
+
+    def f_wX(self, n: Node) -> list[bool]:
+        a = self._kid(n)
+        return [k == self.K or a[k + 1] for k in self._instants()]
+
+    def f_Y(self, n: Node) -> list[bool]:
+        a = self._kid(n)
+        return [k > 0 and a[k - 1] for k in self._instants()]
+
+    def f_Z(self, n: Node) -> list[bool]:
+        a = self._kid(n)
+        return [k == 0 or a[k - 1] for k in self._instants()]
+
+    def f_U(self, n: Node) -> list[bool]:
+        phi, psi = self._kid(n, 0), self._kid(n, 1)
+        return [self._until(phi, psi, k) for k in self._instants()]
+
+    def f_S(self, n: Node) -> list[bool]:
+        phi, psi = self._kid(n, 0), self._kid(n, 1)
+        return [self._since(phi, psi, k) for k in self._instants()]
+
+    def f_F(self, n: Node) -> list[bool]:
+        true = [True] * (self.K + 1)
+        return [self._until(true, self._kid(n), k) for k in self._instants()]
+
+    def f_G(self, n: Node) -> list[bool]:  # G φ = !F!φ
+        true = [True] * (self.K + 1)
+        neg = [not v for v in self._kid(n)]
+        return [not self._until(true, neg, k) for k in self._instants()]
+
+    def f_O(self, n: Node) -> list[bool]:
+        true = [True] * (self.K + 1)
+        return [self._since(true, self._kid(n), k) for k in self._instants()]
+
+    def f_H(self, n: Node) -> list[bool]:  # H φ = !O!φ
+        true = [True] * (self.K + 1)
+        neg = [not v for v in self._kid(n)]
+        return [not self._since(true, neg, k) for k in self._instants()]
+
+    def f_R(self, n: Node) -> list[bool]:  # φ R ψ = !(!φ U !ψ)
+        nphi = [not v for v in self._kid(n, 0)]
+        npsi = [not v for v in self._kid(n, 1)]
+        return [not self._until(nphi, npsi, k) for k in self._instants()]
+
+    def f_W(self, n: Node) -> list[bool]:  # φ W ψ = (φ U ψ) | G φ
+        phi, psi = self._kid(n, 0), self._kid(n, 1)
+        return [self._until(phi, psi, k) or all(phi[k:]) for k in self._instants()]
+
+    def f_M(self, n: Node) -> list[bool]:  # φ M ψ = ψ U (φ & ψ)
+        phi, psi = self._kid(n, 0), self._kid(n, 1)
+        both = [a and b for a, b in zip(phi, psi)]
+        return [self._until(psi, both, k) for k in self._instants()]
+
+    def f_T(self, n: Node) -> list[bool]:  # φ T ψ = !(!φ S !ψ)
+        nphi = [not v for v in self._kid(n, 0)]
+        npsi = [not v for v in self._kid(n, 1)]
+        return [not self._since(nphi, npsi, k) for k in self._instants()]
+
+    def f_cmp(self, n: Node) -> list[bool]:
+        return [self.atom(n, k) for k in self._instants()]
+
+    # ---- atoms and terms ----
+    def atom(self, n: Node, k: int) -> bool:
+        """Judge the comparison `n` at instant k: first the shifts on every path, then values."""
+        strong = weak = False
+        stack: list[tuple[Node, int]] = [(a, k) for a in n.args]
+        while stack:
+            t, i = stack.pop()
+            if t.op == "shift":
+                j = i + (1 if t.attr in ("next", "wnext") else -1)
+                if not 0 <= j <= self.K:
+                    if t.attr in ("next", "prev"):
+                        strong = True
+                    else:
+                        weak = True
+                    continue
+                stack.append((t.args[0], j))
+            elif t.op == "ite":
+                stack.append((t.args[1], i))
+                stack.append((t.args[2], i))
+            else:
+                stack.extend((a, i) for a in t.args)
+        if strong:
+            return False
+        if weak:
+            return True
+        left, right = (self.term(a, k) for a in n.args)
+        return _RELATIONS[n.attr](left, right)
+
+    def term(self, root: Node, k: int) -> Fraction:
+        """The value of a term whose shifts all stay inside the trace (iterative)."""
+        out: dict[tuple[int, int], Fraction] = {}
+        stack: list[tuple[Node, int, bool]] = [(root, k, False)]
+        while stack:
+            t, i, ready = stack.pop()
+            key = (id(t), i)
+            if key in out:
+                continue
+            if t.op == "shift":
+                j = i + (1 if t.attr in ("next", "wnext") else -1)
+                inner = (id(t.args[0]), j)
+                if inner in out:
+                    out[key] = out[inner]
+                else:
+                    stack.append((t, i, True))
+                    stack.append((t.args[0], j, False))
+                continue
+            if t.op == "ite" and not ready:
+                cond = self.truth(t.args[0])[i]
+                branch = t.args[1] if cond else t.args[2]
+                stack.append((t, i, True))
+                stack.append((branch, i, False))
+                continue
+            kids = t.args if t.op != "ite" else ()
+            if not ready and any((id(a), i) not in out for a in kids):
+                stack.append((t, i, True))
+                stack.extend((a, i, False) for a in kids)
+                continue
+            out[key] = self._term_value(t, i, out)
+        return out[(id(root), k)]
+
+    def _term_value(self, t: Node, i: int, out: dict[tuple[int, int], Fraction]) -> Fraction:
+        op = t.op
+        if op == "num":
+            return Fraction(t.attr)
+        if op == "var":
+            return Fraction(self.values[t.attr][i])
+        if op == "member":
+            return Fraction(self.enum_index[t.attr[1]])
+        if op == "shift":
+            j = i + (1 if t.attr in ("next", "wnext") else -1)
+            return out[(id(t.args[0]), j)]
+        if op == "ite":
+            cond = self.truth(t.args[0])[i]
+            return out[(id(t.args[1] if cond else t.args[2]), i)]
+        vals = [out[(id(a), i)] for a in t.args]
+        return _ARITH[op](*vals)
+
+
+_RELATIONS: dict[str, Callable[[Fraction, Fraction], bool]] = {
+    "==": lambda a, b: a == b, "!=": lambda a, b: a != b, "<": lambda a, b: a < b,
+    "<=": lambda a, b: a <= b, ">": lambda a, b: a > b, ">=": lambda a, b: a >= b,
+}
+_ARITH: dict[str, Callable[..., Fraction]] = {
+    "neg": lambda a: -a, "add": lambda a, b: a + b, "sub": lambda a, b: a - b,
+    "mul": lambda a, b: a * b, "div": lambda a, b: a / b, "min": min, "max": max,
+    "abs": lambda a: abs(a),
+}
+_FORMULA_RULES: dict[str, Callable[[Evaluator, Node], list[bool]]] = {
+    "bool": Evaluator.f_bool, "var": Evaluator.f_var, "not": Evaluator.f_not, "and": Evaluator.f_and,
+    "or": Evaluator.f_or, "implies": Evaluator.f_implies, "iff": Evaluator.f_iff,
+    "last0": Evaluator.f_last0, "lastf": Evaluator.f_lastf, "X": Evaluator.f_X,
+    "wX": Evaluator.f_wX, "Y": Evaluator.f_Y, "Z": Evaluator.f_Z, "U": Evaluator.f_U,
+    "S": Evaluator.f_S, "F": Evaluator.f_F, "G": Evaluator.f_G, "O": Evaluator.f_O,
+    "H": Evaluator.f_H, "R": Evaluator.f_R, "W": Evaluator.f_W, "M": Evaluator.f_M,
+    "T": Evaluator.f_T, "cmp": Evaluator.f_cmp,
+}

@@ -1,0 +1,232 @@
+"""`cosmopc`: a thin typer CLI over the library; `Outcome` owns the exit-code policy.
+
+Results go to stdout, diagnostics to stderr. Every command runs inside `guarded`, the one place
+where a `CosmopError` is rendered and turned into an exit code, and where anything unexpected
+becomes "internal error" (exit 4) without a traceback (set COSMOP_DEBUG=1 to see one).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import sys
+from enum import Enum
+from pathlib import Path
+from typing import Any, Callable, Optional
+
+import typer
+
+from . import exitcodes
+from .errors import CosmopError, UsageError
+
+app = typer.Typer(
+    add_completion=False,
+    no_args_is_help=True,
+    help="cosmopc: compile CLTLB(D) task specifications to bounded SMT problems and plans.\n\n"
+    "Exit codes: 0 sat/success, 1 unsat (no trace or plan within the bound), 2 usage or input "
+    "error, 3 unknown/timeout/resource limit, 4 internal error or certification failure, "
+    "5 `run` did not complete or recorded a safety violation.",
+    context_settings={"help_option_names": ["-h", "--help"]},
+)
+
+
+class Outcome:
+    """The exit-code policy of every command (the table in `cosmop_lang.exitcodes`):
+
+    0 sat / success; 1 unsat (no trace or plan within the bound); 2 usage or input error;
+    3 unknown, timeout or resource limit; 4 internal error or certification failure;
+    5 `run` did not complete or recorded a safety violation.
+    """
+
+    STATUS = {"sat": exitcodes.SUCCESS, "unsat": exitcodes.UNSAT, "unknown": exitcodes.UNKNOWN}
+
+    @staticmethod
+    def for_status(status: str) -> int:
+        return Outcome.STATUS.get(status, exitcodes.INTERNAL)
+
+    @staticmethod
+    def for_error(err: BaseException) -> int:
+        if isinstance(err, CosmopError):
+            return err.exit_code
+        if isinstance(err, (KeyboardInterrupt, MemoryError)):
+            return exitcodes.UNKNOWN
+        return exitcodes.INTERNAL
+
+
+def _err(text: str) -> None:
+    sys.stderr.write(text.rstrip("\n") + "\n")
+    sys.stderr.flush()
+
+
+def guarded(fn: Callable[[], int]) -> None:
+    """Run a command body; render errors; exit with the policy's code."""
+    from .deep import run_deep
+
+    def on_term(signum: int, frame: Any) -> None:
+        raise KeyboardInterrupt
+
+    previous = signal.signal(signal.SIGTERM, on_term)
+    try:
+        code = run_deep(fn)
+    except CosmopError as e:
+        _err(str(e))
+        code = Outcome.for_error(e)
+    except KeyboardInterrupt:
+        from . import procs
+
+        procs.kill_all()
+        _err("cosmopc: interrupted")
+        code = exitcodes.UNKNOWN
+    except MemoryError:
+        _err("error: out of memory")
+        code = exitcodes.UNKNOWN
+    except RecursionError:
+        _err("internal error: recursion too deep; please report this input")
+        code = exitcodes.INTERNAL
+    except Exception as e:  # noqa: BLE001 - the one boundary where anything is caught
+        if os.environ.get("COSMOP_DEBUG"):
+            raise
+        _err(f"internal error: {type(e).__name__}: {e}\n(this is a bug in cosmop-lang; "
+             "set COSMOP_DEBUG=1 for a traceback and report it)")
+        code = exitcodes.INTERNAL
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+    raise typer.Exit(code)
+
+
+# ---- shared options ----
+class Format(str, Enum):
+    text = "text"
+    json = "json"
+
+
+def _load(spec: Path, scene: Optional[Path]):
+    from .compiler import load_program
+    from .source import Source
+
+    scene_obj = None
+    if scene is not None:
+        from .scene.load import load_scene
+
+        scene_obj = load_scene(scene)
+    return load_program(Source.from_file(spec), scene_obj)
+
+
+def _parse_bound(text: Optional[str]) -> Optional[int] | str:
+    if text is None:
+        return None
+    if text == "auto":
+        return "auto"
+    try:
+        return int(text)
+    except ValueError:
+        raise UsageError(f"--bound takes a whole number or `auto`, not {text!r}") from None
+
+
+SpecArg = typer.Argument(..., help="the .cltl specification", show_default=False)
+SceneOpt = typer.Option(None, "--scene", help="scene file (TOML or JSON) the spec takes")
+BoundOpt = typer.Option(None, "--bound", "-k", help="bound K (instants 0..K), or `auto`")
+
+
+@app.command()
+def check(spec: Path = SpecArg, scene: Optional[Path] = SceneOpt) -> None:
+    """Parse and type-check a specification."""
+
+    def body() -> int:
+        program = _load(spec, scene)
+        n = len(program.constraints)
+        print(f"{spec}: ok ({len(program.table.vars)} variables, {n} constraints)")
+        return exitcodes.SUCCESS
+
+    guarded(body)
+
+
+@app.command()
+def compile(  # noqa: A001 - the command's name
+    spec: Path = SpecArg,
+    bound: Optional[str] = BoundOpt,
+    output: Optional[Path] = typer.Option(None, "--output", "-o", help="write SMT-LIB2 here"),
+    scene: Optional[Path] = SceneOpt,
+) -> None:
+    """Compile to SMT-LIB2 (set-logic, declarations, assertions, check-sat, get-model)."""
+
+    def body() -> int:
+        from .compiler import compile_problem
+
+        k = _parse_bound(bound)
+        if k == "auto":
+            raise UsageError("compile needs a number for --bound, not `auto`")
+        program = _load(spec, scene)
+        compiled = compile_problem(program, k)  # type: ignore[arg-type]
+        text = compiled.problem.script()
+        if output is None:
+            sys.stdout.write(text)
+        else:
+            try:
+                output.write_text(text, encoding="utf-8")
+            except OSError as e:
+                raise UsageError(f"cannot write {output}: {e.strerror or e}") from None
+        return exitcodes.SUCCESS
+
+    guarded(body)
+
+
+@app.command()
+def solve(
+    spec: Path = SpecArg,
+    bound: Optional[str] = BoundOpt,
+    backend: Optional[str] = typer.Option(None, "--backend", "-b", help="solver backend"),
+    timeout: Optional[float] = typer.Option(None, "--timeout", help="seconds per solver call"),
+    fmt: Format = typer.Option(Format.text, "--format", "-f", help="text or json"),
+    scene: Optional[Path] = SceneOpt,
+    min_bound: int = typer.Option(0, "--min-bound", help="with --bound auto: first K tried"),
+    max_bound: int = typer.Option(100, "--max-bound", help="with --bound auto: last K tried"),
+    plan_out: Optional[Path] = typer.Option(None, "--plan-out", help="save the plan as JSON"),
+    explain: bool = typer.Option(False, "--explain", help="on unsat, show conflicting pieces"),
+    plot: Optional[Path] = typer.Option(None, "--plot", help="draw the plan (.png or .svg)"),
+) -> None:
+    """Solve within bound K and print the certified trace (and plan, with primitives)."""
+
+    def body() -> int:
+        from .report.solve_output import run_solve
+
+        if timeout is not None and not timeout > 0:
+            raise UsageError(f"--timeout must be a positive number of seconds, not {timeout}")
+        k = _parse_bound(bound)
+        program = _load(spec, scene)
+        return run_solve(
+            program, k, backend=backend, timeout=timeout, fmt=fmt.value, min_bound=min_bound,
+            max_bound=max_bound, plan_out=plan_out, explain=explain, plot=plot,
+        )
+
+    guarded(body)
+
+
+@app.command()
+def backends(fmt: Format = typer.Option(Format.text, "--format", "-f")) -> None:
+    """List the solver backends: installed, working, version, logics."""
+
+    def body() -> int:
+        from .backends.listing import backend_table
+
+        rows = backend_table()
+        if fmt is Format.json:
+            print(json.dumps(rows, indent=2))
+        else:
+            for r in rows:
+                state = "ok" if r.get("working") else ("installed" if r.get("installed") else "missing")
+                print(f"{r['name']:<20} {state:<10} {r.get('version') or '-':<14} "
+                      f"{','.join(r.get('logics', []))}")
+        return exitcodes.SUCCESS
+
+    guarded(body)
+
+
+def main() -> None:
+    """Console-script entry point."""
+    app()
+
+
+if __name__ == "__main__":  # pragma: no cover
+    main()

@@ -1,0 +1,261 @@
+"""The pipeline, end to end: load -> check/expand -> lower -> SMT problem -> solve -> certify.
+
+`load_program` parses a file and its imports and expands every spec (types checked on the way);
+`compile_problem` lowers it for a bound K into an `SmtProblem`; `solve` runs a backend, reads
+the model into a `Trace` and certifies it with the semantic evaluator before returning.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from .backends.base import SmtProblem
+from .certify.evaluate import Evaluator
+from .check.symbols import SymbolTable, collect, find_import
+from .errors import CertificationError, UsageError
+from .ir import program as P
+from .ir.nodes import Node
+from .model.trace import Trace
+from .passes.expand import Expander
+from .scene.model import Scene
+from .smt.terms import SmtPrinter, Term, TermBuilder
+from .source import Source, Span
+from .syntax.build import parse_module
+from .temporal.lower import Lowering
+
+MAX_BOUND = 100_000
+
+
+@dataclass
+class Constraint:
+    """A named piece of the problem: a spec line, the initial state, a primitive, a frame."""
+
+    name: str
+    span: Span | None
+    formula: Node
+    #: instants at which `formula` must hold
+    instants: str = "initial"  # 'initial' | 'steps' (0..K-1)
+
+
+@dataclass
+class Program:
+    """A checked and expanded program: its symbols and its constraints as core formulas."""
+
+    source: Source
+    table: SymbolTable
+    expander: Expander
+    constraints: list[Constraint]
+    default_bound: int | None = None
+
+    @property
+    def types(self) -> dict[int, str]:
+        return self.expander.types
+
+
+def load_modules(source: Source) -> list[P.Module]:
+    """Parse a source and, depth first, the libraries it imports (each once)."""
+    modules: list[P.Module] = []
+    seen: set[str] = set()
+
+    def visit(src: Source) -> None:
+        module = parse_module(src)
+        for decl in module.decls:
+            if isinstance(decl, P.ImportDecl):
+                path = find_import(decl.name, src, decl.span)
+                key = str(path.resolve())
+                if key in seen:
+                    continue
+                seen.add(key)
+                visit(Source.from_file(path))
+        modules.append(module)
+
+    seen.add(str(Path(source.name).resolve()))
+    visit(source)
+    return modules
+
+
+def load_program(source: Source | str | Path, scene: Scene | dict[str, Scene] | None = None) -> Program:
+    """Parse, check and expand a program (from a `Source`, a path, or `.cltl` text)."""
+    if isinstance(source, Path):
+        source = Source.from_file(source)
+    elif isinstance(source, str):
+        source = Source("<string>", source)
+    modules = load_modules(source)
+    table = collect(modules, scene)
+    from .passes.primitives import declare_actions, expand_primitives
+
+    declare_actions(table)
+    expander = Expander(table)
+    constraints: list[Constraint] = []
+    for decl in table.inits:
+        f = expander.formula(decl.formula, {}, "in `init`")
+        constraints.append(Constraint(f"init at {decl.span.location()}", decl.span, f, "initial"))
+    for i, decl in enumerate(table.specs, 1):
+        f = expander.formula(decl.formula, {}, "as a spec")
+        constraints.append(Constraint(f"spec {i} at {decl.span.location()}", decl.span, f, "initial"))
+    constraints.extend(expand_primitives(table, expander))
+    default_bound = None
+    if table.bound is not None:
+        default_bound = check_bound(expander.constant(table.bound.value, "the bound"),
+                                    table.bound.value.span)
+    return Program(source, table, expander, constraints, default_bound)
+
+
+def check_bound(value: Any, span: Span | None = None) -> int:
+    """A bound must be a whole number from 0 to MAX_BOUND."""
+    from fractions import Fraction
+
+    if isinstance(value, bool) or not isinstance(value, (int, Fraction)):
+        raise UsageError(f"the bound must be a whole number, not {value!r}", span)
+    if Fraction(value).denominator != 1:
+        raise UsageError(f"the bound must be a whole number, not {value}", span)
+    k = int(value)
+    if k < 0:
+        raise UsageError(f"the bound must be 0 or more, not {k}", span)
+    if k > MAX_BOUND:
+        raise UsageError(f"the bound {k} is too large (at most {MAX_BOUND})", span)
+    return k
+
+
+def resolve_bound(program: Program, bound: int | None) -> int:
+    if bound is not None:
+        return check_bound(bound)
+    if program.default_bound is None:
+        raise UsageError(
+            f"no bound: give one with --bound K or a `bound K` line in {program.source.name}")
+    return program.default_bound
+
+
+@dataclass
+class CompiledProblem:
+    program: Program
+    bound: int
+    problem: SmtProblem
+    lowering: Lowering
+    #: the assertion roots per constraint (for --explain)
+    roots: list[tuple[Constraint, Term]] = field(default_factory=list)
+    seconds: float = 0.0
+
+
+def logic_for(table: SymbolTable) -> str:
+    types = {v.type for v in table.vars.values()}
+    has_int = "int" in types or any(t.startswith("enum:") for t in types)
+    has_real = "real" in types
+    if has_int and has_real:
+        return "QF_LIRA"
+    if has_real:
+        return "QF_LRA"
+    if has_int:
+        return "QF_LIA"
+    return "QF_UF"
+
+
+def lower_constraints(program: Program, lowering: Lowering) -> list[tuple[Constraint, Term]]:
+    """Each constraint as one Boolean term: at instant 0, or conjoined over steps 0..K-1."""
+    b = lowering.b
+    out = []
+    for c in program.constraints:
+        values = lowering.at(c.formula)
+        if c.instants == "initial":
+            out.append((c, values[0]))
+        else:
+            out.append((c, b.and_(values[: lowering.K])))
+    return out
+
+
+def compile_problem(program: Program, bound: int | None = None,
+                    named: bool = False) -> CompiledProblem:
+    """Lower a program for bound K into an SMT-LIB problem.
+
+    With `named`, each constraint is guarded by a selector symbol (for unsat cores)."""
+    start = time.perf_counter()
+    K = resolve_bound(program, bound)
+    builder = TermBuilder()
+    lowering = Lowering(program.table, program.types, K, builder)
+    roots = lower_constraints(program, lowering)
+    domain = lowering.domain_constraints()
+    printer = SmtPrinter()
+    selectors: list[str] = []
+    asserted: list[Term] = []
+    for i, (c, term) in enumerate(roots):
+        if named:
+            sel = builder.bvar(f"_sel{i}")
+            selectors.append(f"_sel{i}")
+            asserted.append(builder.implies(sel, term))
+        else:
+            asserted.append(term)
+    asserted.extend(domain)
+    printer.count(asserted)
+    body_parts = []
+    for term in asserted:
+        if term is builder.true:
+            continue
+        text = printer.text(term)
+        body_parts.append(f"(assert {text})\n")
+    decls = lowering.declarations() + [(s, "Bool") for s in selectors]
+    body = "".join(printer.defs) + "".join(body_parts)
+    problem = SmtProblem(logic_for(program.table), decls, body, selectors)
+    return CompiledProblem(program, K, problem, lowering, roots, time.perf_counter() - start)
+
+
+def certify(program: Program, trace: Trace) -> None:
+    """Check every constraint on the trace with the semantic evaluator; raise if one fails."""
+    enum_index = {m: i for e in program.table.enums.values() for i, m in enumerate(e.members)}
+    values = trace.numeric_values()
+    for key, row in values.items():
+        info = program.table.vars[key[0]]
+        for k, v in enumerate(row):
+            if info.type.startswith("enum:"):
+                n = len(program.table.enums[info.type[5:]].members)
+                if not (isinstance(v, int) and 0 <= v < n):
+                    raise CertificationError(
+                        f"certification failed: {key[0]} at instant {k} is {v!r}, not a member")
+    evaluator = Evaluator(values, trace.bound, enum_index)
+    for c in program.constraints:
+        truth = evaluator.truth(c.formula)
+        instants = [0] if c.instants == "initial" else list(range(trace.bound))
+        for k in instants:
+            if not truth[k]:
+                raise CertificationError(
+                    f"certification failed: the solver's model violates {c.name} at instant {k}; "
+                    "this is a bug in cosmop-lang, please report it with the input files",
+                    c.span)
+
+
+@dataclass
+class SolveOutcome:
+    status: str
+    bound: int
+    backend: str
+    trace: Trace | None = None
+    reason: str = ""
+    timings: dict[str, float] = field(default_factory=dict)
+    compiled: CompiledProblem | None = None
+    extra: dict[str, Any] = field(default_factory=dict)
+
+
+def solve(program: Program, bound: int | None = None, backend: str = "z3",
+          timeout: float | None = None) -> SolveOutcome:
+    """Solve for bound K; a sat answer comes back with a certified trace."""
+    from .backends.registry import get_backend
+
+    compiled = compile_problem(program, bound)
+    solver = get_backend(backend)
+    start = time.perf_counter()
+    result, model = solver.solve(compiled.problem, timeout)
+    solve_s = time.perf_counter() - start
+    outcome = SolveOutcome(result.status, compiled.bound, backend, None, result.reason,
+                           {"compile_s": compiled.seconds, "solve_s": solve_s}, compiled)
+    winner = getattr(solver, "last_winner", None)
+    if winner:
+        outcome.extra["winner"] = winner
+    if result.status == "sat":
+        trace = Trace.from_model(program.table, compiled.bound, model)
+        start = time.perf_counter()
+        certify(program, trace)
+        outcome.timings["certify_s"] = time.perf_counter() - start
+        outcome.trace = trace
+    return outcome

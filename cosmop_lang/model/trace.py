@@ -1,0 +1,102 @@
+"""Traces: the value of every declared variable at every instant 0..K, read from a model.
+
+`Trace.from_model` maps solver values back through the symbol naming of the lowering;
+`to_json` follows the documented JSON shape (booleans, integers, reals as numbers or exact
+fraction strings, enums as member names, indexed variables as objects keyed by index).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from fractions import Fraction
+from typing import Any
+
+from ..check.symbols import SymbolTable
+from ..temporal.lower import symbol_name
+
+Key = tuple[str, tuple[str, ...]]
+
+
+@dataclass
+class Trace:
+    bound: int
+    #: (variable, index) -> values at instants 0..K (bool, int, Fraction, or enum member name)
+    values: dict[Key, list[Any]]
+    table: SymbolTable
+
+    @classmethod
+    def from_model(cls, table: SymbolTable, bound: int, model: dict[str, Any]) -> "Trace":
+        values: dict[Key, list[Any]] = {}
+        for info in table.vars.values():
+            members = table.enums[info.type[5:]].members if info.type.startswith("enum:") else None
+            for index in info.instances():
+                row = []
+                for k in range(bound + 1):
+                    v = model[symbol_name(info.name, index, k)]
+                    if info.type == "int":
+                        v = int(v)
+                    elif info.type == "real":
+                        v = Fraction(v)
+                    elif info.type == "bool":
+                        v = bool(v)
+                    elif members is not None:
+                        v = members[int(v)] if 0 <= int(v) < len(members) else int(v)
+                    row.append(v)
+                values[(info.name, index)] = row
+        return cls(bound, values, table)
+
+    def numeric_values(self) -> dict[Key, list[Any]]:
+        """Values with enum members as their indices (what the evaluator reads)."""
+        out: dict[Key, list[Any]] = {}
+        for key, row in self.values.items():
+            info = self.table.vars[key[0]]
+            if info.type.startswith("enum:"):
+                members = self.table.enums[info.type[5:]].members
+                out[key] = [members.index(v) if isinstance(v, str) else v for v in row]
+            else:
+                out[key] = row
+        return out
+
+    def state(self, k: int) -> dict[str, Any]:
+        """The JSON object of instant k."""
+        state: dict[str, Any] = {}
+        for info in self.table.vars.values():
+            if not info.index_sets:
+                state[info.name] = json_value(self.values[(info.name, ())][k])
+            else:
+                obj: dict[str, Any] = {}
+                for index in info.instances():
+                    target = obj
+                    for part in index[:-1]:
+                        target = target.setdefault(part, {})
+                    target[index[-1]] = json_value(self.values[(info.name, index)][k])
+                state[info.name] = obj
+        return state
+
+    def to_json(self) -> list[dict[str, Any]]:
+        return [self.state(k) for k in range(self.bound + 1)]
+
+
+def json_value(v: Any) -> Any:
+    """bool/int as themselves, reals as a JSON number when exact, else the fraction string."""
+    if isinstance(v, Fraction):
+        if v.denominator == 1:
+            return int(v.numerator)
+        d = v.denominator
+        while d % 2 == 0:
+            d //= 2
+        while d % 5 == 0:
+            d //= 5
+        if d == 1:  # a finite decimal: exact as a JSON number
+            return float(v) if len(str(float(v))) < 17 else f"{v.numerator}/{v.denominator}"
+        return f"{v.numerator}/{v.denominator}"
+    return v
+
+
+def text_value(v: Any) -> str:
+    """A value as shown in the text table."""
+    if isinstance(v, bool):
+        return "T" if v else "."
+    if isinstance(v, Fraction):
+        return str(json_value(v))
+    return str(v)

@@ -1,0 +1,496 @@
+"""Expansion: surface AST to core IR, typed as it is built.
+
+Names are resolved (variables, constants, enum members, set elements, scene fields),
+definitions are inlined, finite quantifiers unrolled, relation chains split, constants folded
+exactly (as `Fraction`s). Every core node gets a type in `Expander.types`; each rule that can be
+broken raises a located error (`check.types`). Core nodes are hash-consed, so unrolled
+quantifiers and repeated definitions share their common parts.
+"""
+
+from __future__ import annotations
+
+import itertools
+from dataclasses import dataclass
+from fractions import Fraction
+from typing import Any, Callable
+
+from ..check import types as T
+from ..check.symbols import SymbolTable, VarInfo, resolve_set, suggest
+from ..errors import NameError_, TypeError_, UsageError
+from ..ir import program as P
+from ..ir.nodes import BINARY_TEMPORAL, UNARY_TEMPORAL, Interner, Node
+from ..source import Span
+
+Value = Any  # a core Node, an Elem, or a Rec
+
+
+@dataclass(frozen=True)
+class Elem:
+    """A set element bound in a quantifier (with its scene record, if any)."""
+
+    name: str
+    set_name: str
+    record: Any = None
+
+
+@dataclass(frozen=True)
+class Rec:
+    """A scene structure reached by field access: the scene, its workspace, a point, ..."""
+
+    value: Any
+    path: str
+
+
+_POINT_FIELDS = {2: ("x", "y"), 3: ("x", "y", "heading")}
+_FLIP = {"<": ">", "<=": ">=", ">": "<", ">=": "<=", "==": "==", "!=": "!="}
+
+
+class Expander:
+    """Expands surface nodes of one program into typed core nodes."""
+
+    def __init__(self, table: SymbolTable) -> None:
+        self.table = table
+        self.nodes = Interner()
+        self.types: dict[int, str] = {}
+        self._const_values: dict[str, Node] = {}
+        self._const_busy: set[str] = set()
+        self._def_stack: list[str] = []
+
+    # ---- node construction ----
+    def mk(self, op: str, args: tuple[Node, ...], attr: Any, span: Span | None, typ: str) -> Node:
+        node = self.nodes.make(op, args, attr, span)
+        self.types[id(node)] = typ
+        return node
+
+    def num(self, value: Fraction, span: Span | None) -> Node:
+        value = Fraction(value)
+        return self.mk("num", (), value, span, "int" if value.denominator == 1 else "real")
+
+    def boolean(self, value: bool, span: Span | None) -> Node:
+        return self.mk("bool", (), bool(value), span, "bool")
+
+    def type_of(self, node: Node) -> str:
+        return self.types[id(node)]
+
+    def var_node(self, info: VarInfo, index: tuple[str, ...], span: Span | None) -> Node:
+        return self.mk("var", (), (info.name, index), span, info.type)
+
+    # ---- entry points ----
+    def formula(self, node: Node, env: dict[str, Value] | None = None, context: str = "") -> Node:
+        """Expand a node that must be a formula."""
+        result = self.core(node, env or {})
+        T.expect_bool(self.type_of(result), node.span, context)
+        return result
+
+    def constant(self, node: Node, what: str) -> Fraction:
+        """Expand a node that must be a constant number (a bound, a const)."""
+        result = self.core(node, {})
+        if result.op != "num":
+            raise TypeError_(f"{what} must be a constant number, not {T.text_of(node.span)}", node.span)
+        return result.attr
+
+    def core(self, node: Node, env: dict[str, Value]) -> Node:
+        """Expand a node whose value must be a core node (a term or formula)."""
+        value = self.expand(node, env)
+        return self.as_core(value, node.span)
+
+    def as_core(self, value: Value, span: Span | None) -> Node:
+        if isinstance(value, Node):
+            return value
+        if isinstance(value, Elem):
+            raise TypeError_(
+                f"{T.text_of(span)} is the set element `{value.name}`, not a term or formula; "
+                "use it as an index (`v[{0}]`), compare it (`{0} == ...`) or take a field".format(
+                    value.name), span)
+        if isinstance(value, Rec):
+            raise TypeError_(
+                f"{T.text_of(span)} is the scene entry `{value.path}`, not a number; take one of "
+                f"its fields{self._fields_hint(value)}", span)
+        raise TypeError_(f"{T.text_of(span)} is not a term or formula", span)  # pragma: no cover
+
+    # ---- the expansion proper ----
+    def expand(self, node: Node, env: dict[str, Value]) -> Value:
+        handler = _HANDLERS.get(node.op)
+        if handler is None:
+            raise NameError_(f"internal: no expansion rule for `{node.op}`", node.span)
+        return handler(self, node, env)
+
+    def _name(self, node: Node, env: dict[str, Value]) -> Value:
+        name: str = node.attr
+        if name in env:
+            return env[name]
+        t = self.table
+        if name in t.vars:
+            info = t.vars[name]
+            if info.index_sets:
+                raise TypeError_(
+                    f"`{name}` is indexed by {', '.join(info.index_set_names)}; write "
+                    f"`{name}[...]`", node.span)
+            return self.var_node(info, (), node.span)
+        if name in t.consts:
+            return self._const(name, node.span)
+        if name in t.members:
+            return self.mk("member", (), (t.members[name], name), node.span, f"enum:{t.members[name]}")
+        if name in t.elements:
+            set_name = t.elements[name]
+            return Elem(name, set_name, t.sets[set_name].records.get(name))
+        if name in t.defs:
+            d = t.defs[name]
+            if d.params:
+                raise TypeError_(
+                    f"definition `{name}` takes {len(d.params)} argument(s): write "
+                    f"`{name}({', '.join(d.params)})`", node.span)
+            return self._inline(d, (), node.span)
+        if name in t.scenes:
+            decl, scene = t.scenes[name]
+            if scene is None:
+                raise UsageError(f"this spec uses the scene `{name}`: pass one with --scene FILE",
+                                 node.span)
+            return Rec(scene, name)
+        if name in t.sets:
+            raise TypeError_(f"`{name}` is a set; quantify over it (`forall x in {name}: ...`)",
+                             node.span)
+        if name in t.enums:
+            raise TypeError_(f"`{name}` is an enum type, not a value", node.span)
+        if any(p.name == name for p in t.primitives):
+            raise TypeError_(f"`{name}` is a primitive; compare the action with it: "
+                             f"`action == {name}`", node.span)
+        candidates = list(env) + t.all_names()
+        raise NameError_(f"unknown name `{name}`{suggest(name, candidates)}", node.span)
+
+    def _const(self, name: str, span: Span | None) -> Node:
+        if name in self._const_values:
+            value = self._const_values[name]
+            return self.num(value.attr, span) if value.op == "num" else value
+        decl = self.table.consts[name]
+        if name in self._const_busy:
+            raise NameError_(f"constant `{name}` is defined in terms of itself", decl.span)
+        self._const_busy.add(name)
+        try:
+            value = self.core(decl.value, {})
+        finally:
+            self._const_busy.discard(name)
+        if value.op not in ("num", "bool"):
+            raise TypeError_(
+                f"constant `{name}` must have a value known at compile time, but "
+                f"{T.text_of(decl.value.span)} depends on variables; use `def` for that",
+                decl.value.span)
+        self._const_values[name] = value
+        return self.num(value.attr, span) if value.op == "num" else value
+
+    def _inline(self, d: P.DefDecl, args: tuple[Value, ...], span: Span | None) -> Value:
+        if d.name in self._def_stack:
+            cycle = " -> ".join(self._def_stack[self._def_stack.index(d.name):] + [d.name])
+            raise NameError_(f"recursive definition: {cycle}", d.span)
+        self._def_stack.append(d.name)
+        try:
+            env = dict(zip(d.params or (), args))
+            return self.expand(d.body, env)
+        finally:
+            self._def_stack.pop()
+
+    def _call(self, node: Node, env: dict[str, Value]) -> Value:
+        name: str = node.attr
+        if name in ("min", "max", "abs", "ite"):
+            return self._builtin(node, env)
+        d = self.table.defs.get(name)
+        if d is None:
+            if name in self.table.vars or name in self.table.consts:
+                raise TypeError_(f"`{name}` is not a definition and cannot be called", node.span)
+            raise NameError_(
+                f"unknown definition `{name}`{suggest(name, list(self.table.defs))}", node.span)
+        want = len(d.params or ())
+        if len(node.args) != want:
+            raise TypeError_(
+                f"definition `{name}` takes {want} argument(s), but {len(node.args)} were given",
+                node.span)
+        args = tuple(self.expand(a, env) for a in node.args)
+        return self._inline(d, args, node.span)
+
+    def _builtin(self, node: Node, env: dict[str, Value]) -> Node:
+        name: str = node.attr
+        arity = {"min": 2, "max": 2, "abs": 1, "ite": 3}[name]
+        if len(node.args) != arity:
+            raise TypeError_(f"`{name}` takes {arity} argument(s), but {len(node.args)} were given",
+                             node.span)
+        if name == "ite":
+            cond = self.core(node.args[0], env)
+            T.expect_bool(self.type_of(cond), node.args[0].span, "as the condition of `ite`")
+            a = self.core(node.args[1], env)
+            b = self.core(node.args[2], env)
+            ta, tb = self.type_of(a), self.type_of(b)
+            T.expect_numeric(ta, node.args[1].span, "in a branch of `ite`")
+            T.expect_numeric(tb, node.args[2].span, "in a branch of `ite`")
+            if cond.op == "bool":
+                return a if cond.attr else b
+            return self.mk("ite", (cond, a, b), None, node.span, T.join_numeric(ta, tb))
+        args = tuple(self.core(a, env) for a in node.args)
+        for a, src in zip(args, node.args):
+            T.expect_numeric(self.type_of(a), src.span, f"as an argument of `{name}`")
+        if all(a.op == "num" for a in args):
+            vals = [a.attr for a in args]
+            return self.num({"min": min, "max": max, "abs": lambda v: abs(v)}[name](*vals), node.span)
+        typ = self.type_of(args[0]) if name == "abs" else T.join_numeric(*map(self.type_of, args))
+        return self.mk(name, args, None, node.span, typ)
+
+    def _field(self, node: Node, env: dict[str, Value]) -> Value:
+        base = self.expand(node.args[0], env)
+        fname: str = node.attr
+        if isinstance(base, Elem):
+            if base.record is None:
+                raise TypeError_(f"set element `{base.name}` has no fields", node.span)
+            obj, path = base.record, base.name
+        elif isinstance(base, Rec):
+            obj, path = base.value, base.path
+        else:
+            raise TypeError_(f"{T.text_of(node.args[0].span)} has no field `{fname}`", node.span)
+        return self._field_of(obj, path, fname, node.span)
+
+    def _field_of(self, obj: Any, path: str, fname: str, span: Span | None) -> Value:
+        full = f"{path}.{fname}"
+        if isinstance(obj, tuple):
+            names = _POINT_FIELDS.get(len(obj), ())
+            if fname not in names:
+                raise NameError_(f"`{path}` has fields {', '.join(names)}; not `{fname}`", span)
+            return self.num(obj[names.index(fname)], span)
+        from ..scene.model import Scene
+
+        if isinstance(obj, Scene) and fname in ("obstacles", "doors", "objects"):
+            raise TypeError_(f"`{full}` is a set; quantify over it (`forall x in {full}: ...`)", span)
+        fields = [f for f in getattr(obj, "__dataclass_fields__", {}) if f not in ("name", "limits")]
+        if isinstance(obj, Scene):
+            fields = ["workspace", "agent", "robot", "obstacles", "doors", "objects"]
+        if fname not in fields:
+            raise NameError_(
+                f"`{path}` has no field `{fname}`; its fields are {', '.join(fields)}", span)
+        value = getattr(obj, fname)
+        if isinstance(value, (int, Fraction)) and not isinstance(value, bool):
+            return self.num(Fraction(value), span)
+        if isinstance(value, float):
+            return self.num(Fraction(str(value)), span)
+        return Rec(value, full)
+
+    def _fields_hint(self, rec: Rec) -> str:
+        obj = rec.value
+        if isinstance(obj, tuple):
+            return " (" + ", ".join(f"`{rec.path}.{f}`" for f in _POINT_FIELDS.get(len(obj), ())) + ")"
+        fields = [f for f in getattr(obj, "__dataclass_fields__", {}) if f not in ("name", "limits")]
+        return " (" + ", ".join(f"`{rec.path}.{f}`" for f in fields) + ")" if fields else ""
+
+    def _index(self, node: Node, env: dict[str, Value]) -> Node:
+        base, *idx = node.args
+        if base.op != "name" or base.attr not in self.table.vars:
+            raise TypeError_(f"only indexed variables take an index; {T.text_of(base.span)} is not one",
+                             base.span)
+        info = self.table.vars[base.attr]
+        if not info.index_sets:
+            raise TypeError_(f"variable `{info.name}` is not indexed", node.span)
+        if len(idx) != len(info.index_sets):
+            raise TypeError_(
+                f"`{info.name}` takes {len(info.index_sets)} index(es), but {len(idx)} were given",
+                node.span)
+        keys: list[str] = []
+        for sub, elems, set_name in zip(idx, info.index_sets, info.index_set_names):
+            value = self.expand(sub, env)
+            if not isinstance(value, Elem):
+                raise TypeError_(
+                    f"an index of `{info.name}` must be an element of {set_name}, not "
+                    f"{T.text_of(sub.span)}", sub.span)
+            if value.name not in elems:
+                raise TypeError_(
+                    f"index `{value.name}` is outside the set {set_name} of `{info.name}`", sub.span)
+            keys.append(value.name)
+        return self.var_node(info, tuple(keys), node.span)
+
+    def _quantifier(self, node: Node, env: dict[str, Value]) -> Node:
+        bindings: tuple[P.Binding, ...] = node.attr
+        domains: list[list[Elem]] = []
+        for b in bindings:
+            info = resolve_set(self.table, b.set)
+            domains.append([
+                Elem(e, info.name if b.set.literal is None else self.table.elements[e],
+                     self.table.sets[self.table.elements[e]].records.get(e)
+                     if e in self.table.elements else None)
+                for e in info.elements
+            ])
+        parts: list[Node] = []
+        is_forall = node.op == "forall"
+        for combo in itertools.product(*domains):
+            inner = dict(env)
+            for b, elem in zip(bindings, combo):
+                inner[b.name] = elem
+            body = self.formula(node.args[0], inner, "as the body of a quantifier")
+            if body.op == "bool":
+                if body.attr != is_forall:
+                    return self.boolean(not is_forall, node.span)
+                continue
+            parts.append(body)
+        return self.connective("and" if is_forall else "or", parts, node.span)
+
+    def connective(self, op: str, parts: list[Node], span: Span | None) -> Node:
+        """n-ary and/or with constant folding and duplicate removal."""
+        unit = op == "and"
+        out: list[Node] = []
+        seen: set[int] = set()
+        for p in parts:
+            if p.op == "bool":
+                if p.attr != unit:
+                    return self.boolean(not unit, span)
+                continue
+            if id(p) not in seen:
+                seen.add(id(p))
+                out.append(p)
+        if not out:
+            return self.boolean(unit, span)
+        if len(out) == 1:
+            return out[0]
+        return self.mk(op, tuple(out), None, span, "bool")
+
+    def _bool_op(self, node: Node, env: dict[str, Value]) -> Node:
+        op = node.op
+        args = [self.formula(a, env, f"as an operand of `{_OP_TEXT.get(op, op)}`") for a in node.args]
+        if op in ("and", "or"):
+            return self.connective(op, args, node.span)
+        if op == "not":
+            (a,) = args
+            if a.op == "bool":
+                return self.boolean(not a.attr, node.span)
+            if a.op == "not":
+                return a.args[0]
+            return self.mk("not", (a,), None, node.span, "bool")
+        a, b = args
+        if op == "implies":
+            if a.op == "bool":
+                return b if a.attr else self.boolean(True, node.span)
+            if b.op == "bool" and b.attr:
+                return b
+        return self.mk(op, (a, b), None, node.span, "bool")
+
+    def _temporal(self, node: Node, env: dict[str, Value]) -> Node:
+        args = tuple(self.formula(a, env, f"as an operand of `{node.op}`") for a in node.args)
+        return self.mk(node.op, args, None, node.span, "bool")
+
+    def _lastf(self, node: Node, env: dict[str, Value]) -> Node:
+        arg = self.formula(node.args[0], env, "as the argument of `last`")
+        return self.mk("lastf", (arg,), None, node.span, "bool")
+
+    def _leaf(self, node: Node, env: dict[str, Value]) -> Node:
+        if node.op == "num":
+            return self.num(node.attr, node.span)
+        if node.op == "bool":
+            return self.boolean(node.attr, node.span)
+        return self.mk("last0", (), None, node.span, "bool")
+
+    def _shift(self, node: Node, env: dict[str, Value]) -> Node:
+        arg = self.core(node.args[0], env)
+        t = self.type_of(arg)
+        if t == "bool":
+            word = {"next": "X", "prev": "Y", "wnext": "wX", "wprev": "Z"}[node.attr]
+            raise TypeError_(
+                f"`{node.attr}` shifts int, real and enum terms; {T.text_of(node.args[0].span)} is "
+                f"a formula: use `{word}` for formulas", node.span)
+        return self.mk("shift", (arg,), node.attr, node.span, t)
+
+    def _arith(self, node: Node, env: dict[str, Value]) -> Node:
+        op = node.op
+        args = tuple(self.core(a, env) for a in node.args)
+        sym = _OP_TEXT.get(op, op)
+        for a, src in zip(args, node.args):
+            T.expect_numeric(self.type_of(a), src.span, f"as an operand of `{sym}`")
+        if op == "neg":
+            (a,) = args
+            if a.op == "num":
+                return self.num(-a.attr, node.span)
+            return self.mk("neg", args, None, node.span, self.type_of(a))
+        a, b = args
+        if op == "div":
+            if not _is_constant_valued(b):
+                raise TypeError_(
+                    f"this term is not linear: {T.text_of(node.span)} divides by the non-constant "
+                    f"{T.text_of(node.args[1].span)}; divide by a constant only", node.span)
+            if b.op == "num" and b.attr == 0:
+                raise TypeError_("division by zero", node.args[1].span)
+            if a.op == "num" and b.op == "num":
+                return self.num(a.attr / b.attr, node.span)
+            return self.mk("div", args, None, node.span, "real")
+        if op == "mul" and not (_is_constant_valued(a) or _is_constant_valued(b)):
+            raise TypeError_(
+                f"this term is not linear: {T.text_of(node.span)} multiplies two variable terms; "
+                "multiply by a constant, or introduce a variable constrained by linear bounds",
+                node.span)
+        if a.op == "num" and b.op == "num":
+            value = {"add": a.attr + b.attr, "sub": a.attr - b.attr, "mul": a.attr * b.attr}[op]
+            return self.num(value, node.span)
+        return self.mk(op, args, None, node.span, T.join_numeric(self.type_of(a), self.type_of(b)))
+
+    def _chain(self, node: Node, env: dict[str, Value]) -> Node:
+        ops: tuple[str, ...] = node.attr
+        ups = {"<", "<="}
+        downs = {">", ">="}
+        if len(ops) > 1:
+            if not (all(o in ups for o in ops) or all(o in downs for o in ops)):
+                raise TypeError_(
+                    f"a chain of relations must keep one direction (all `<`/`<=` or all `>`/`>=`), "
+                    f"not `{' '.join(ops)}`", node.span)
+        values = [self.expand(a, env) for a in node.args]
+        parts = [
+            self.compare(op, values[i], values[i + 1], node.args[i], node.args[i + 1], node.span)
+            for i, op in enumerate(ops)
+        ]
+        return self.connective("and", parts, node.span)
+
+    def compare(self, op: str, lv: Value, rv: Value, lsrc: Node, rsrc: Node, span: Span | None) -> Node:
+        """One comparison `l op r`, folded when both sides are known at compile time."""
+        if isinstance(lv, Elem) or isinstance(rv, Elem):
+            if not (isinstance(lv, Elem) and isinstance(rv, Elem)):
+                bad = rsrc if isinstance(lv, Elem) else lsrc
+                raise TypeError_(f"a set element can only be compared with another set element, "
+                                 f"not {T.text_of(bad.span)}", bad.span)
+            if op not in ("==", "!="):
+                raise TypeError_(f"set elements are compared with == and != only, not `{op}`", span)
+            return self.boolean((lv.name == rv.name) == (op == "=="), span)
+        left, right = self.as_core(lv, lsrc.span), self.as_core(rv, rsrc.span)
+        T.comparison(op, self.type_of(left), self.type_of(right), lsrc.span, rsrc.span, span)
+        if left.op == right.op == "num":
+            a, b = left.attr, right.attr
+            return self.boolean(_REL[op](a, b), span)
+        if left.op == right.op == "member":
+            return self.boolean((left.attr == right.attr) == (op == "=="), span)
+        return self.mk("cmp", (left, right), op, span, "bool")
+
+
+def _is_constant_valued(node: Node) -> bool:
+    """No variable inside (shifts of constants still count as constant-valued)."""
+    stack = [node]
+    while stack:
+        n = stack.pop()
+        if n.op == "var":
+            return False
+        stack.extend(n.args)
+    return True
+
+
+_REL: dict[str, Callable[[Fraction, Fraction], bool]] = {
+    "==": lambda a, b: a == b, "!=": lambda a, b: a != b, "<": lambda a, b: a < b,
+    "<=": lambda a, b: a <= b, ">": lambda a, b: a > b, ">=": lambda a, b: a >= b,
+}
+_OP_TEXT = {"and": "&", "or": "|", "not": "!", "implies": "->", "iff": "<->", "add": "+",
+            "sub": "-", "mul": "*", "div": "/", "neg": "-"}
+
+_HANDLERS: dict[str, Callable[[Expander, Node, dict[str, Value]], Value]] = {
+    "name": Expander._name,
+    "call": Expander._call,
+    "field": Expander._field,
+    "index": Expander._index,
+    "forall": Expander._quantifier,
+    "exists": Expander._quantifier,
+    "chain": Expander._chain,
+    "num": Expander._leaf,
+    "bool": Expander._leaf,
+    "last0": Expander._leaf,
+    "lastf": Expander._lastf,
+    "shift": Expander._shift,
+    **{op: Expander._bool_op for op in ("not", "and", "or", "implies", "iff")},
+    **{op: Expander._temporal for op in UNARY_TEMPORAL | BINARY_TEMPORAL},
+    **{op: Expander._arith for op in ("neg", "add", "sub", "mul", "div")},
+}

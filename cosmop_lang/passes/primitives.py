@@ -1,0 +1,76 @@
+"""Motion primitives and frame conditions as transition constraints over steps 0..K-1.
+
+Every `primitive P[b in SET] := body` becomes one member `P[e]` of the implicit enum `Action`
+per element e, and the implicit variable `action` chooses one at every step. Instance P[e]
+contributes the constraint "at each step k < K, action == P[e] implies body[b := e]", so its
+body may relate state k and k+1 with `next(...)` and `X`. `frame φ` holds at every step k < K.
+Each instance is its own named constraint (for `--explain`).
+"""
+
+from __future__ import annotations
+
+import itertools
+from typing import TYPE_CHECKING
+
+from ..check.symbols import EnumInfo, SymbolTable, VarInfo, resolve_set
+from ..ir import program as P
+from .expand import Elem, Expander
+
+if TYPE_CHECKING:
+    from ..compiler import Constraint
+
+ACTION_VAR = "action"
+ACTION_ENUM = "Action"
+
+
+def instance_name(prim: P.PrimitiveDecl, combo: tuple[str, ...]) -> str:
+    return prim.name if not combo else f"{prim.name}[{', '.join(combo)}]"
+
+
+def primitive_instances(table: SymbolTable, prim: P.PrimitiveDecl) -> list[tuple[str, ...]]:
+    domains = [resolve_set(table, b.set).elements for b in prim.bindings]
+    return list(itertools.product(*domains))
+
+
+def declare_actions(table: SymbolTable) -> None:
+    """Add the enum `Action` and the variable `action` when the program has primitives."""
+    if not table.primitives:
+        return
+    members: list[str] = []
+    for prim in table.primitives:
+        for combo in primitive_instances(table, prim):
+            members.append(instance_name(prim, combo))
+    span = table.primitives[0].span
+    for name in (ACTION_VAR, ACTION_ENUM):
+        table.declare(name, span, "the implicit action of the primitives")
+    table.enums[ACTION_ENUM] = EnumInfo(ACTION_ENUM, tuple(members), span)
+    for m in members:
+        table.members[m] = ACTION_ENUM
+    table.vars[ACTION_VAR] = VarInfo(ACTION_VAR, f"enum:{ACTION_ENUM}", span)
+
+
+def expand_primitives(table: SymbolTable, expander: Expander) -> "list[Constraint]":
+    """One constraint per primitive instance and per frame condition."""
+    from ..compiler import Constraint
+
+    out: list[Constraint] = []
+    if table.primitives:
+        action = expander.var_node(table.vars[ACTION_VAR], (), table.primitives[0].span)
+    for prim in table.primitives:
+        for combo in primitive_instances(table, prim):
+            env = {}
+            for b, elem in zip(prim.bindings, combo):
+                set_name = table.elements.get(elem, "")
+                record = table.sets[set_name].records.get(elem) if set_name in table.sets else None
+                env[b.name] = Elem(elem, set_name, record)
+            name = instance_name(prim, combo)
+            body = expander.formula(prim.body, env, f"as the body of primitive `{prim.name}`")
+            member = expander.mk("member", (), (ACTION_ENUM, name), prim.span, f"enum:{ACTION_ENUM}")
+            chosen = expander.mk("cmp", (action, member), "==", prim.span, "bool")
+            guarded = expander.mk("implies", (chosen, body), None, prim.span, "bool")
+            out.append(Constraint(f"primitive {name} ({prim.span.location()})", prim.span,
+                                  guarded, "steps"))
+    for decl in table.frames:
+        f = expander.formula(decl.formula, {}, "in `frame`")
+        out.append(Constraint(f"frame at {decl.span.location()}", decl.span, f, "steps"))
+    return out
