@@ -22,6 +22,7 @@ from .errors import CosmopError, UsageError
 
 app = typer.Typer(
     add_completion=False,
+    pretty_exceptions_enable=False,
     no_args_is_help=True,
     help="cosmopc: compile CLTLB(D) task specifications to bounded SMT problems and plans.\n\n"
     "Exit codes: 0 sat/success, 1 unsat (no trace or plan within the bound), 2 usage or input "

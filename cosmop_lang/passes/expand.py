@@ -152,9 +152,13 @@ class Expander:
                              node.span)
         if name in t.enums:
             raise TypeError_(f"`{name}` is an enum type, not a value", node.span)
-        if any(p.name == name for p in t.primitives):
-            raise TypeError_(f"`{name}` is a primitive; compare the action with it: "
-                             f"`action == {name}`", node.span)
+        prim = next((p for p in t.primitives if p.name == name), None)
+        if prim is not None:
+            if prim.bindings:
+                raise TypeError_(
+                    f"primitive `{name}` is indexed by {len(prim.bindings)} element(s): write "
+                    f"`{name}[...]`", node.span)
+            return self.mk("member", (), ("Action", name), node.span, "enum:Action")
         candidates = list(env) + t.all_names()
         raise NameError_(f"unknown name `{name}`{suggest(name, candidates)}", node.span)
 
@@ -279,6 +283,8 @@ class Expander:
 
     def _index(self, node: Node, env: dict[str, Value]) -> Node:
         base, *idx = node.args
+        if base.op == "name" and any(p.name == base.attr for p in self.table.primitives):
+            return self._action_member(node, env)
         if base.op != "name" or base.attr not in self.table.vars:
             raise TypeError_(f"only indexed variables take an index; {T.text_of(base.span)} is not one",
                              base.span)
@@ -301,6 +307,27 @@ class Expander:
                     f"index `{value.name}` is outside the set {set_name} of `{info.name}`", sub.span)
             keys.append(value.name)
         return self.var_node(info, tuple(keys), node.span)
+
+    def _action_member(self, node: Node, env: dict[str, Value]) -> Node:
+        """`Push[d1]`: the member of the implicit enum `Action` for a primitive instance."""
+        base, *idx = node.args
+        prim = next(p for p in self.table.primitives if p.name == base.attr)
+        if len(idx) != len(prim.bindings):
+            raise TypeError_(
+                f"primitive `{prim.name}` takes {len(prim.bindings)} index(es), but {len(idx)} "
+                "were given", node.span)
+        keys = []
+        for sub, binding in zip(idx, prim.bindings):
+            value = self.expand(sub, env)
+            allowed = resolve_set(self.table, binding.set).elements
+            if not isinstance(value, Elem) or value.name not in allowed:
+                raise TypeError_(
+                    f"an index of primitive `{prim.name}` must be an element of "
+                    f"{'.'.join(binding.set.path) or 'its set'}, not {T.text_of(sub.span)}",
+                    sub.span)
+            keys.append(value.name)
+        member = f"{prim.name}[{', '.join(keys)}]"
+        return self.mk("member", (), ("Action", member), node.span, "enum:Action")
 
     def _quantifier(self, node: Node, env: dict[str, Value]) -> Node:
         bindings: tuple[P.Binding, ...] = node.attr

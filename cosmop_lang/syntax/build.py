@@ -190,7 +190,7 @@ class _Builder:
         if kind == "last0":
             return Node("last0", (), None, span)
         if kind == "last":
-            return Node("lastf", (sub(ch[1]),), None, span)
+            return Node("lastf", (sub(ch[-1]),), None, span)
         if kind == "negate":
             return Node("neg", (sub(ch[0]),), None, span)
         if kind == "unary":
