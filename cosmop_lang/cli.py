@@ -224,6 +224,35 @@ def backends(fmt: Format = typer.Option(Format.text, "--format", "-f")) -> None:
     guarded(body)
 
 
+class ExampleName(str, Enum):
+    cleanup = "cleanup"
+    rooms = "rooms"
+
+
+@app.command()
+def example(
+    name: ExampleName = typer.Argument(..., help="cleanup (the paper's Example 1-2) or rooms"),
+    output: Path = typer.Option(..., "--output", "-o", help="folder to write into"),
+    rooms: int = typer.Option(9, "--rooms", help="rooms: number of rooms (a square n*n)"),
+    size: float = typer.Option(32.0, "--size", help="rooms: side of the square in metres"),
+    bound: Optional[int] = typer.Option(None, "--bound", help="rooms: the task's bound (6n-4)"),
+) -> None:
+    """Write a bundled example (task.cltl + scene.toml) into a folder."""
+
+    def body() -> int:
+        from .examples import write_cleanup, write_rooms
+
+        if name is ExampleName.cleanup:
+            paths = write_cleanup(output)
+        else:
+            paths = write_rooms(rooms, size, output, bound)
+        for p in paths:
+            print(p)
+        return exitcodes.SUCCESS
+
+    guarded(body)
+
+
 def main() -> None:
     """Console-script entry point."""
     app()
