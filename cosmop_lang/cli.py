@@ -73,6 +73,11 @@ def guarded(fn: Callable[[], int]) -> None:
     except CosmopError as e:
         _err(str(e))
         code = Outcome.for_error(e)
+    except BrokenPipeError:
+        # the reader of stdout went away (`| head`): stop quietly
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        code = exitcodes.SUCCESS
     except KeyboardInterrupt:
         from . import procs
 

@@ -1,0 +1,111 @@
+"""`--bound auto`: the smallest K with a trace, found by an upward, incremental scan.
+
+Satisfiability is not monotone in K, so every K from `min_bound` up is tried in turn and each one
+below the answer is proved unsat. One solver session serves the whole scan: the encoding of
+bound K is added under a selector literal `_end{K}` ("the last instant is K") and checked
+under that assumption. State variables and every term that does not depend on K (most of a
+primitive's step constraints) are shared between bounds, so what the solver learned about them
+carries over.
+"""
+
+from __future__ import annotations
+
+import time
+from typing import Any
+
+from .backends.base import Session
+from .compiler import Program, SolveOutcome, certify, logic_for, lower_constraints
+from .errors import UsageError
+from .model.trace import Trace
+from .smt.terms import SmtPrinter, TermBuilder
+from .temporal.lower import Lowering, symbol_name
+
+
+class IncrementalEncoder:
+    """Adds the encoding of successive bounds to one session, sharing terms between them."""
+
+    def __init__(self, program: Program, session: Session) -> None:
+        self.program = program
+        self.session = session
+        self.builder = TermBuilder()
+        self.printer = SmtPrinter()
+        self._declared: set[str] = set()
+        self._sent_defs = 0
+
+    def declarations_upto(self, K: int) -> list[tuple[str, str]]:
+        new = []
+        table = self.program.table
+        for info in table.vars.values():
+            sort = {"bool": "Bool", "int": "Int", "real": "Real"}.get(info.type, "Int")
+            for index in info.instances():
+                for k in range(K + 1):
+                    name = symbol_name(info.name, index, k)
+                    if name not in self._declared:
+                        self._declared.add(name)
+                        new.append((name, sort))
+        return new
+
+    def add_bound(self, K: int) -> tuple[str, Lowering]:
+        """Add the encoding of bound K guarded by its selector; return the selector."""
+        lowering = Lowering(self.program.table, self.program.types, K, self.builder)
+        selector = f"_end{K}"
+        b = self.builder
+        sel = b.bvar(selector)
+        roots = [term for _, term in lower_constraints(self.program, lowering)]
+        guarded = [b.implies(sel, b.and_(roots))]
+        domain = lowering.domain_constraints()
+        self.printer.count(guarded + domain)
+        asserts = "".join(f"(assert {self.printer.text(t)})\n" for t in guarded + domain
+                          if t is not b.true)
+        defs = "".join(self.printer.defs[self._sent_defs:])
+        self._sent_defs = len(self.printer.defs)
+        decls = self.declarations_upto(K) + [(selector, "Bool")]
+        self.session.add(decls, defs + asserts)
+        return selector, lowering
+
+
+def smallest_bound(program: Program, min_bound: int = 0, max_bound: int = 100, *,
+                   backend: str = "z3", timeout: float | None = None) -> SolveOutcome:
+    """Scan K = min_bound..max_bound; the first sat K comes back with its certified trace."""
+    from .backends.registry import get_backend
+    from .compiler import check_bound
+
+    min_bound, max_bound = check_bound(min_bound), check_bound(max_bound)
+    if min_bound > max_bound:
+        raise UsageError(f"--min-bound {min_bound} is above --max-bound {max_bound}")
+    solver = get_backend(backend)
+    tried: list[dict[str, Any]] = []
+    start = time.perf_counter()
+    compile_s = solve_s = 0.0
+    deadline = None if timeout is None else start + timeout
+    with solver.open(logic_for(program.table)) as session:
+        encoder = IncrementalEncoder(program, session)
+        for K in range(min_bound, max_bound + 1):
+            t0 = time.perf_counter()
+            selector, _ = encoder.add_bound(K)
+            t1 = time.perf_counter()
+            left = None if deadline is None else max(0.001, deadline - t1)
+            result = session.check([selector], left)
+            t2 = time.perf_counter()
+            compile_s += t1 - t0
+            solve_s += t2 - t1
+            tried.append({"bound": K, "status": result.status, "seconds": round(t2 - t0, 6)})
+            if result.status == "unknown":
+                return _outcome("unknown", K, backend, None, tried, compile_s, solve_s,
+                                result.reason)
+            if result.status == "sat":
+                lowering = Lowering(program.table, program.types, K, encoder.builder)
+                symbols = lowering.declarations()
+                values = session.values(symbols) if symbols else {}
+                trace = Trace.from_model(program.table, K, values)
+                certify(program, trace)
+                return _outcome("sat", K, backend, trace, tried, compile_s, solve_s)
+    return _outcome("unsat", max_bound, backend, None, tried, compile_s, solve_s)
+
+
+def _outcome(status: str, K: int, backend: str, trace: Trace | None, tried: list[dict[str, Any]],
+             compile_s: float, solve_s: float, reason: str = "") -> SolveOutcome:
+    outcome = SolveOutcome(status, K, backend, trace, reason,
+                           {"compile_s": compile_s, "solve_s": solve_s})
+    outcome.extra["search"] = tried
+    return outcome
