@@ -92,10 +92,10 @@ def load_program(source: Source | str | Path, scene: Scene | dict[str, Scene] | 
     constraints: list[Constraint] = []
     for decl in table.inits:
         f = expander.formula(decl.formula, {}, "in `init`")
-        constraints.append(Constraint(f"init at {decl.span.location()}", decl.span, f, "initial"))
+        constraints.append(Constraint("init", decl.span, f, "initial"))
     for i, decl in enumerate(table.specs, 1):
         f = expander.formula(decl.formula, {}, "as a spec")
-        constraints.append(Constraint(f"spec {i} at {decl.span.location()}", decl.span, f, "initial"))
+        constraints.append(Constraint(f"spec {i}", decl.span, f, "initial"))
     constraints.extend(expand_primitives(table, expander))
     default_bound = None
     if table.bound is not None:
@@ -220,7 +220,8 @@ def certify(program: Program, trace: Trace) -> None:
         for k in instants:
             if not truth[k]:
                 raise CertificationError(
-                    f"certification failed: the solver's model violates {c.name} at instant {k}; "
+                    f"certification failed: the solver's model violates {c.name} "
+                    f"({c.span.location() if c.span else program.source.name}) at instant {k}; "
                     "this is a bug in cosmop-lang, please report it with the input files",
                     c.span)
 

@@ -55,6 +55,8 @@ class Expander:
         self._const_values: dict[str, Node] = {}
         self._const_busy: set[str] = set()
         self._def_stack: list[str] = []
+        #: conjunctions made by `forall`: id -> [(label "o = o1", instance body)], for --explain
+        self.quantified: dict[int, list[tuple[str, Node]]] = {}
 
     # ---- node construction ----
     def mk(self, op: str, args: tuple[Node, ...], attr: Any, span: Span | None, typ: str) -> Node:
@@ -341,6 +343,7 @@ class Expander:
                 for e in info.elements
             ])
         parts: list[Node] = []
+        labels: list[tuple[str, Node]] = []
         is_forall = node.op == "forall"
         for combo in itertools.product(*domains):
             inner = dict(env)
@@ -352,7 +355,11 @@ class Expander:
                     return self.boolean(not is_forall, node.span)
                 continue
             parts.append(body)
-        return self.connective("and" if is_forall else "or", parts, node.span)
+            labels.append((", ".join(f"{b.name} = {e.name}" for b, e in zip(bindings, combo)), body))
+        result = self.connective("and" if is_forall else "or", parts, node.span)
+        if is_forall and result.op == "and":
+            self.quantified.setdefault(id(result), labels)
+        return result
 
     def connective(self, op: str, parts: list[Node], span: Span | None) -> Node:
         """n-ary and/or with constant folding and duplicate removal."""

@@ -68,9 +68,9 @@ def expand_primitives(table: SymbolTable, expander: Expander) -> "list[Constrain
             member = expander.mk("member", (), (ACTION_ENUM, name), prim.span, f"enum:{ACTION_ENUM}")
             chosen = expander.mk("cmp", (action, member), "==", prim.span, "bool")
             guarded = expander.mk("implies", (chosen, body), None, prim.span, "bool")
-            out.append(Constraint(f"primitive {name} ({prim.span.location()})", prim.span,
+            out.append(Constraint(f"primitive {name}", prim.span,
                                   guarded, "steps"))
     for decl in table.frames:
         f = expander.formula(decl.formula, {}, "in `frame`")
-        out.append(Constraint(f"frame at {decl.span.location()}", decl.span, f, "steps"))
+        out.append(Constraint("frame", decl.span, f, "steps"))
     return out
