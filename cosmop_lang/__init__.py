@@ -8,22 +8,25 @@ The pipeline: text -> parse tree -> IR -> checks/expansion -> temporal lowering 
     outcome = solve(program, bound=10, backend="z3")   # solve and certify
 """
 
-from .compiler import (
-    CompiledProblem,
-    Program,
-    SolveOutcome,
-    certify,
-    compile_problem,
-    load_program,
-    solve,
-)
-from .errors import CosmopError
-from .model.trace import Trace
-from .syntax.build import parse_module
+from typing import Any
 
 __version__ = "0.1.0"
 
-__all__ = [
-    "CompiledProblem", "CosmopError", "Program", "SolveOutcome", "Trace", "certify",
-    "compile_problem", "load_program", "parse_module", "solve", "__version__",
-]
+_EXPORTS = {
+    "CompiledProblem": "compiler", "Program": "compiler", "SolveOutcome": "compiler",
+    "certify": "compiler", "compile_problem": "compiler", "load_program": "compiler",
+    "solve": "compiler", "CosmopError": "errors", "Trace": "model.trace",
+    "parse_module": "syntax.build",
+}
+
+__all__ = sorted(_EXPORTS) + ["__version__"]
+
+
+def __getattr__(name: str) -> Any:
+    """The public API, imported on first use (so `cosmopc --help` starts fast)."""
+    module = _EXPORTS.get(name)
+    if module is None:
+        raise AttributeError(f"module 'cosmop_lang' has no attribute {name!r}")
+    import importlib
+
+    return getattr(importlib.import_module(f".{module}", __name__), name)

@@ -28,7 +28,13 @@ _TERMINAL_WORDS = {
 def grammar_parser() -> Lark:
     """The LALR parser for `grammar/cltl.lark`, built once per process."""
     text = (data_dir("grammar") / "cltl.lark").read_text(encoding="utf-8")
-    return Lark(text, parser="lalr", propagate_positions=True, maybe_placeholders=True)
+    options = dict(parser="lalr", propagate_positions=True, maybe_placeholders=True)
+    try:
+        # the LALR tables are cached in the temp folder (keyed by the grammar's hash): building
+        # them takes longer than the whole compile of most specs
+        return Lark(text, cache=True, **options)
+    except OSError:
+        return Lark(text, **options)
 
 
 def parse_tree(source: Source) -> Tree:
