@@ -107,7 +107,9 @@ class Format(str, Enum):
     json = "json"
 
 
-def _load(spec: Path, scene: Optional[Path]):
+def _load(spec: Path, scene: Optional[Path], consts: Optional[list[str]] = None):
+    from fractions import Fraction
+
     from .compiler import load_program
     from .source import Source
 
@@ -116,7 +118,16 @@ def _load(spec: Path, scene: Optional[Path]):
         from .scene.load import load_scene
 
         scene_obj = load_scene(scene)
-    return load_program(Source.from_file(spec), scene_obj)
+    values: dict[str, Fraction] = {}
+    for item in consts or []:
+        name, sep, text = item.partition("=")
+        try:
+            if not sep:
+                raise ValueError
+            values[name.strip()] = Fraction(text.strip())
+        except (ValueError, ZeroDivisionError):
+            raise UsageError(f"--const takes NAME=NUMBER, not {item!r}") from None
+    return load_program(Source.from_file(spec), scene_obj, values)
 
 
 def _parse_bound(text: Optional[str]) -> Optional[int] | str:
@@ -132,15 +143,17 @@ def _parse_bound(text: Optional[str]) -> Optional[int] | str:
 
 SpecArg = typer.Argument(..., help="the .cltl specification", show_default=False)
 SceneOpt = typer.Option(None, "--scene", help="scene file (TOML or JSON) the spec takes")
+ConstOpt = typer.Option(None, "--const", help="override a constant: NAME=NUMBER (repeatable)")
 BoundOpt = typer.Option(None, "--bound", "-k", help="bound K (instants 0..K), or `auto`")
 
 
 @app.command()
-def check(spec: Path = SpecArg, scene: Optional[Path] = SceneOpt) -> None:
+def check(spec: Path = SpecArg, scene: Optional[Path] = SceneOpt,
+          const: Optional[list[str]] = ConstOpt) -> None:
     """Parse and type-check a specification."""
 
     def body() -> int:
-        program = _load(spec, scene)
+        program = _load(spec, scene, const)
         n = len(program.constraints)
         print(f"{spec}: ok ({len(program.table.vars)} variables, {n} constraints)")
         return exitcodes.SUCCESS
@@ -154,6 +167,7 @@ def compile(  # noqa: A001 - the command's name
     bound: Optional[str] = BoundOpt,
     output: Optional[Path] = typer.Option(None, "--output", "-o", help="write SMT-LIB2 here"),
     scene: Optional[Path] = SceneOpt,
+    const: Optional[list[str]] = ConstOpt,
 ) -> None:
     """Compile to SMT-LIB2 (set-logic, declarations, assertions, check-sat, get-model)."""
 
@@ -163,7 +177,7 @@ def compile(  # noqa: A001 - the command's name
         k = _parse_bound(bound)
         if k == "auto":
             raise UsageError("compile needs a number for --bound, not `auto`")
-        program = _load(spec, scene)
+        program = _load(spec, scene, const)
         compiled = compile_problem(program, k)  # type: ignore[arg-type]
         text = compiled.problem.script()
         if output is None:
@@ -191,6 +205,7 @@ def solve(
     plan_out: Optional[Path] = typer.Option(None, "--plan-out", help="save the plan as JSON"),
     explain: bool = typer.Option(False, "--explain", help="on unsat, show conflicting pieces"),
     plot: Optional[Path] = typer.Option(None, "--plot", help="draw the plan (.png or .svg)"),
+    const: Optional[list[str]] = ConstOpt,
 ) -> None:
     """Solve within bound K and print the certified trace (and plan, with primitives)."""
 
@@ -200,7 +215,7 @@ def solve(
         if timeout is not None and not timeout > 0:
             raise UsageError(f"--timeout must be a positive number of seconds, not {timeout}")
         k = _parse_bound(bound)
-        program = _load(spec, scene)
+        program = _load(spec, scene, const)
         return run_solve(
             program, k, backend=backend, timeout=timeout, fmt=fmt.value, min_bound=min_bound,
             max_bound=max_bound, plan_out=plan_out, explain=explain, plot=plot,
@@ -224,6 +239,53 @@ def backends(fmt: Format = typer.Option(Format.text, "--format", "-f")) -> None:
                 state = "ok" if r.get("working") else ("installed" if r.get("installed") else "missing")
                 print(f"{r['name']:<20} {state:<10} {r.get('version') or '-':<14} "
                       f"{','.join(r.get('logics', []))}")
+        return exitcodes.SUCCESS
+
+    guarded(body)
+
+
+@app.command()
+def plot(
+    spec: Path = SpecArg,
+    scene: Path = typer.Option(..., "--scene", help="scene file (TOML or JSON)"),
+    plan: Optional[Path] = typer.Option(None, "--plan", help="a plan saved by solve --plan-out"),
+    output: Path = typer.Option(..., "--output", "-o", help="picture to write (.png or .svg)"),
+    bound: Optional[str] = BoundOpt,
+    backend: Optional[str] = typer.Option(None, "--backend", "-b"),
+) -> None:
+    """Draw the scene and a plan (from --plan, or solved now)."""
+
+    def body() -> int:
+        from .model.plan import read_plan_steps
+        from .report.plot import plot_plan
+
+        program = _load(spec, scene)
+        scene_obj = next(s for _, s in program.table.scenes.values() if s is not None) \
+            if program.table.scenes else None
+        if scene_obj is None:
+            from .scene.load import load_scene
+
+            scene_obj = load_scene(scene)
+        if plan is not None:
+            steps = read_plan_steps(plan)
+        else:
+            from .backends.registry import DEFAULT_BACKEND
+            from .compiler import solve as solve_program
+            from .model.plan import extract_plan
+
+            k = _parse_bound(bound)
+            if k == "auto":
+                from .search import smallest_bound
+
+                outcome = smallest_bound(program, backend=backend or DEFAULT_BACKEND)
+            else:
+                outcome = solve_program(program, k, backend or DEFAULT_BACKEND)  # type: ignore[arg-type]
+            if outcome.trace is None:
+                print(f"{outcome.status}: no plan to draw within bound {outcome.bound}")
+                return Outcome.for_status(outcome.status)
+            steps = extract_plan(program, outcome.trace) or []
+        plot_plan(scene_obj, steps, output)
+        print(output)
         return exitcodes.SUCCESS
 
     guarded(body)

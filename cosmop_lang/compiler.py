@@ -77,8 +77,11 @@ def load_modules(source: Source) -> list[P.Module]:
     return modules
 
 
-def load_program(source: Source | str | Path, scene: Scene | dict[str, Scene] | None = None) -> Program:
-    """Parse, check and expand a program (from a `Source`, a path, or `.cltl` text)."""
+def load_program(source: Source | str | Path, scene: Scene | dict[str, Scene] | None = None,
+                 consts: dict[str, Any] | None = None) -> Program:
+    """Parse, check and expand a program (from a `Source`, a path, or `.cltl` text).
+
+    `consts` overrides declared constants by name (`--const clearance=50`)."""
     if isinstance(source, Path):
         source = Source.from_file(source)
     elif isinstance(source, str):
@@ -88,7 +91,15 @@ def load_program(source: Source | str | Path, scene: Scene | dict[str, Scene] | 
     from .passes.primitives import declare_actions, expand_primitives
 
     declare_actions(table)
-    expander = Expander(table)
+    overrides = {}
+    for name, value in (consts or {}).items():
+        if name not in table.consts:
+            from .check.symbols import suggest
+
+            raise UsageError(f"--const {name}: no constant `{name}` is declared"
+                             f"{suggest(name, list(table.consts))}")
+        overrides[name] = value
+    expander = Expander(table, overrides)
     constraints: list[Constraint] = []
     for decl in table.inits:
         f = expander.formula(decl.formula, {}, "in `init`")

@@ -48,8 +48,10 @@ _FLIP = {"<": ">", "<=": ">=", ">": "<", ">=": "<=", "==": "==", "!=": "!="}
 class Expander:
     """Expands surface nodes of one program into typed core nodes."""
 
-    def __init__(self, table: SymbolTable) -> None:
+    def __init__(self, table: SymbolTable, overrides: dict[str, Fraction] | None = None) -> None:
         self.table = table
+        #: `--const NAME=VALUE` values that replace the declared ones
+        self.overrides = dict(overrides or {})
         self.nodes = Interner()
         self.types: dict[int, str] = {}
         self._const_values: dict[str, Node] = {}
@@ -169,6 +171,9 @@ class Expander:
             value = self._const_values[name]
             return self.num(value.attr, span) if value.op == "num" else value
         decl = self.table.consts[name]
+        if name in self.overrides:
+            self._const_values[name] = self.num(self.overrides[name], decl.span)
+            return self.num(self.overrides[name], span)
         if name in self._const_busy:
             raise NameError_(f"constant `{name}` is defined in terms of itself", decl.span)
         self._const_busy.add(name)
