@@ -100,3 +100,20 @@ def plot_program_plan(program: Any, trace: Trace, plan: list[dict[str, Any]], pa
     from ..report.plot import plot_plan
 
     plot_plan(scenes[0], plan, path)
+
+
+def read_plan_steps(path: Path) -> list[dict[str, Any]]:
+    """The steps of a plan file written by `solve --plan-out` (a PlanError if malformed)."""
+    from ..errors import PlanError
+    from ..source import Source
+
+    text = Source.from_file(path).text
+    try:
+        data = json.loads(text)
+    except json.JSONDecodeError as e:
+        raise PlanError(f"not valid JSON: {e.msg} (line {e.lineno}, column {e.colno})",
+                        path=str(path)) from None
+    steps = data.get("plan") if isinstance(data, dict) else None
+    if not isinstance(steps, list):
+        raise PlanError("expected a JSON object with a list `plan`", path=str(path))
+    return steps
