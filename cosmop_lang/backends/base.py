@@ -10,9 +10,10 @@ literals, read `values`, ask for the `unsat_assumptions`), which is what `--boun
 from __future__ import annotations
 
 import abc
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from fractions import Fraction
-from typing import Literal, Sequence
+from typing import Literal, Self
 
 Status = Literal["sat", "unsat", "unknown"]
 Sort = Literal["Bool", "Int", "Real"]
@@ -55,6 +56,8 @@ class CheckResult:
     status: Status
     #: why the answer is unknown: "timeout", "interrupted", "incomplete", or the solver's words
     reason: str = ""
+    #: a portfolio's member that gave this answer ("" for single backends)
+    winner: str = ""
 
 
 class Session(abc.ABC):
@@ -80,7 +83,7 @@ class Session(abc.ABC):
     def close(self) -> None:
         """Free the solver (and end any subprocess)."""
 
-    def __enter__(self) -> "Session":
+    def __enter__(self) -> Self:
         return self
 
     def __exit__(self, *exc: object) -> None:
