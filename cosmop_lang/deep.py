@@ -45,6 +45,10 @@ def run_deep(fn: Callable[..., R], *args: Any, **kwargs: Any) -> R:
 
         procs.kill_all()
         raise
+    finally:
+        # the limit is global: the main thread's normal-sized stack must not run with it
+        if not worker.is_alive():
+            sys.setrecursionlimit(old_limit)
     if "error" in box:
         raise box["error"]
     return box["value"]
