@@ -261,7 +261,7 @@ def solve(program: Program, bound: int | None = None, backend: str = "z3",
     solve_s = time.perf_counter() - start
     outcome = SolveOutcome(result.status, compiled.bound, backend, None, result.reason,
                            {"compile_s": compiled.seconds, "solve_s": solve_s}, compiled)
-    winner = getattr(solver, "last_winner", None)
+    winner = getattr(result, "winner", "")
     if winner:
         outcome.extra["winner"] = winner
     if result.status == "sat":

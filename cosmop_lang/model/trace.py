@@ -87,8 +87,8 @@ def json_value(v: Any) -> Any:
             d //= 2
         while d % 5 == 0:
             d //= 5
-        if d == 1:  # a finite decimal: exact as a JSON number
-            return float(v) if len(str(float(v))) < 17 else f"{v.numerator}/{v.denominator}"
+        if d == 1 and Fraction(repr(float(v))) == v:  # a finite decimal, exact as a JSON number
+            return float(v)
         return f"{v.numerator}/{v.denominator}"
     return v
 

@@ -225,6 +225,10 @@ class Lowering:
                     out.append(lin_scale(a, c[0]))
             elif op == "div":
                 a, c = (self.materialize(v) for v in vals)
+                if c[0] == 0:
+                    from ..errors import TypeError_
+
+                    raise TypeError_("division by zero", n.args[1].span)
                 out.append(lin_scale(a, Fraction(1) / Fraction(c[0])))
             else:  # min max abs: kept structured for the comparison to split
                 out.append((op, *vals))
