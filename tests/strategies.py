@@ -461,3 +461,33 @@ def spaced(text: str, seed: int) -> str:
         if ch in "()" and rng.random() < 0.1:
             out.append(rng.choice(["\n", "  ", "\t", " /* note */ ", " // note\n"]))
     return "".join(out)
+
+
+# ---- pieces for identity properties ----
+@dataclass(frozen=True)
+class Pieces:
+    """A signature and random subformulas / atoms over it (texts)."""
+
+    signature: Signature
+    formulas: tuple[str, ...]
+    atoms: tuple[tuple[str, str, str], ...]  # (left term, relation, right term)
+
+
+def random_pieces(seed: int, depth: int, *, arithmetic: bool) -> Pieces:
+    """Two formulas and one atom (when `arithmetic`) drawn from `seed`."""
+    rng = random.Random(seed)
+    if arithmetic:
+        sig = random_defs(rng, random_signature(rng), arithmetic=True)
+    else:
+        sig = random_defs(rng, random_signature(rng, arithmetic=False), arithmetic=False)
+    gen = _Gen(rng, sig, arithmetic, sig.defs)
+    formulas = (gen.formula(depth, {}), gen.formula(depth, {}))
+    atoms: tuple[tuple[str, str, str], ...] = ()
+    if arithmetic and gen._numeric_leaves({}):
+        atoms = ((gen.term(depth, {}), gen.pick(RELATIONS), gen.term(depth, {})),)
+    return Pieces(sig, formulas, atoms)
+
+
+def pieces(max_depth: int = 3, *, arithmetic: bool = False) -> st.SearchStrategy[Pieces]:
+    return st.builds(lambda seed, depth: random_pieces(seed, depth, arithmetic=arithmetic),
+                     SEEDS, st.integers(1, max_depth))

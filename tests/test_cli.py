@@ -228,3 +228,52 @@ def test_help_lists_the_commands_and_exit_codes() -> None:
     assert result.exit_code == 0
     for word in ("check", "compile", "solve", "Exit codes"):
         assert word in result.stdout
+
+
+# ---- --bound auto ----
+def test_bound_auto_finds_the_smallest_bound_and_reports_the_search(spec_file) -> None:
+    path = spec_file(COUNTER.replace("bound 5\n", ""), "counter.cltl")
+    code, data = solve_json(path, "--bound", "auto")
+    assert code == 0
+    assert data["bound"] == 3 and len(data["trace"]) == 4
+    assert [(r["bound"], r["status"]) for r in data["search"]] == \
+        [(0, "unsat"), (1, "unsat"), (2, "unsat"), (3, "sat")]
+
+
+def test_bound_auto_without_an_answer_up_to_max_bound_is_unsat(counter: Path) -> None:
+    result = run_cli("solve", counter, "--bound", "auto", "--max-bound", "2")
+    assert result.exit_code == 1
+    assert result.stdout.splitlines()[-1] == "unsat: no trace within bound 2"
+
+
+def test_bound_auto_with_min_above_max_is_a_usage_error(counter: Path) -> None:
+    result = run_cli("solve", counter, "--bound", "auto", "--min-bound", "5", "--max-bound", "2")
+    assert result.exit_code == 2
+    assert "--min-bound 5 is above --max-bound 2" in result.stderr
+
+
+# ---- --const ----
+CONSTANT = "const L = 2\nvar c: int\nvar r: real\nbound 0\nspec c == L & r == L / 2\n"
+
+
+def test_const_flag_replaces_a_constant(spec_file) -> None:
+    code, data = solve_json(spec_file(CONSTANT), "--const", "L=5")
+    assert code == 0 and data["trace"] == [{"c": 5, "r": 2.5}]
+
+
+def test_const_flag_takes_exact_fractions(spec_file) -> None:
+    path = spec_file(CONSTANT.replace("c == L & ", ""))
+    code, data = solve_json(path, "--const", "L=2/3")
+    assert code == 0 and data["trace"][0]["r"] == "1/3"
+
+
+def test_const_flag_for_an_undeclared_constant_suggests_one(spec_file) -> None:
+    result = run_cli("solve", spec_file(CONSTANT), "--const", "LL=3")
+    assert result.exit_code == 2
+    assert "--const LL: no constant `LL` is declared; did you mean `L`?" in result.stderr
+
+
+def test_const_flag_needs_name_equals_number(spec_file) -> None:
+    result = run_cli("check", spec_file(CONSTANT), "--const", "L=abc")
+    assert result.exit_code == 2
+    assert "--const takes NAME=NUMBER, not 'L=abc'" in result.stderr

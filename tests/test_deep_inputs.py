@@ -109,6 +109,13 @@ def test_an_error_at_the_end_of_a_100_kb_line_is_located_and_shown_briefly(
     assert snippet[caret.index("^")] == "&"
 
 
+@pytest.mark.slow
+@pytest.mark.parametrize("open_, close", [("(", ")"), ("!", "")], ids=["parentheses", "negations"])
+def test_100000_deep_nesting_solves(tmp_path: Path, open_: str, close: str) -> None:
+    path = write_spec(tmp_path, nested(open_, "p", close, 100_000), bound=2)
+    assert solved_answer(path) == (0, "sat")
+
+
 @pytest.mark.xfail(strict=True, reason="compiler bug: load_program (the public API) recurses "
                    "along the formula's depth during expansion; only the CLI runs it on a "
                    "big-stack thread, so a 2000-deep formula raises RecursionError from Python")

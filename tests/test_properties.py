@@ -16,7 +16,7 @@ from typing import Any
 import pytest
 from hypothesis import given
 from hypothesis import strategies as st
-from strategies import Spec, bool_specs, core_specs, examples, pinned_text, spaced, traces
+from strategies import Spec, bool_specs, core_specs, examples, pieces, pinned_text, spaced, traces
 
 from cosmop_lang.certify.evaluate import Evaluator
 from cosmop_lang.compiler import Program, certify, load_program, solve
@@ -148,3 +148,72 @@ def test_word_forms_layout_and_comments_do_not_change_the_formula(spec: Spec, se
     swapped = Spec(spec.signature, tuple(_swap_forms(f) for f in spec.formulas))
     assert _core(swapped.text) == _core(spec.text)
     assert _core(spaced(spec.text, seed)) == _core(spec.text)
+
+
+# ---- (f) every derived operator is its definition, at every instant ----
+#: (name, left side, right side) over subformulas A and B, from the semantics' definitions
+IDENTITIES = [
+    ("F", "F {A}", "true U {A}"),
+    ("G", "G {A}", "!F !{A}"),
+    ("O", "O {A}", "true S {A}"),
+    ("H", "H {A}", "!O !{A}"),
+    ("R", "{A} R {B}", "!(!{A} U !{B})"),
+    ("W", "{A} W {B}", "({A} U {B}) | G {A}"),
+    ("M", "{A} M {B}", "{B} U ({A} & {B})"),
+    ("T", "{A} T {B}", "!(!{A} S !{B})"),
+    ("last-of", "last({A})", "F(last & {A})"),
+    ("wX", "wX {A}", "!X !{A}"),
+    ("Z", "Z {A}", "!Y !{A}"),
+    ("U-unfolds", "{A} U {B}", "{B} | ({A} & X({A} U {B}))"),
+    ("S-unfolds", "{A} S {B}", "{B} | ({A} & Y({A} S {B}))"),
+    ("last", "last", "!X true"),
+]
+
+
+def _instantiate(template: str, a: str, b: str) -> str:
+    return template.format(A=f"({a})", B=f"({b})")
+
+
+@examples(60)
+@given(parts=pieces(3), identity=st.sampled_from(IDENTITIES), bound=st.integers(0, 4))
+def test_derived_operators_equal_their_definitions(parts, identity, bound: int) -> None:
+    _, left, right = identity
+    a, b = parts.formulas
+    claim = f"G(({_instantiate(left, a, b)}) <-> ({_instantiate(right, a, b)}))"
+    # the solver finds no trace where the two sides differ at some instant...
+    refuted = Spec(parts.signature, (f"!{claim}",))
+    assert solve(load_program(refuted.text), bound).status == "unsat"
+
+
+@examples(60)
+@given(parts=pieces(3), identity=st.sampled_from(IDENTITIES), bound=st.integers(0, 3),
+       data=st.data())
+def test_the_evaluator_gives_derived_operators_their_definitions(parts, identity, bound: int,
+                                                                  data) -> None:
+    _, left, right = identity
+    a, b = parts.formulas
+    spec = Spec(parts.signature, (_instantiate(left, a, b), _instantiate(right, a, b)))
+    program = load_program(spec.text)
+    values = data.draw(traces(parts.signature, bound))
+    enum_index: dict[str, int] = {}
+    lhs, rhs = (Evaluator(values, bound, enum_index).truth(c.formula)
+                for c in program.constraints)
+    assert lhs == rhs
+
+
+# ---- (g) a shift around both sides of an atom is the formula operator ----
+SHIFT_IDENTITIES = [("next", "X"), ("wnext", "wX"), ("prev", "Y"), ("wprev", "Z")]
+
+
+@examples(80)
+@given(parts=pieces(3, arithmetic=True), shift=st.sampled_from(SHIFT_IDENTITIES),
+       bound=st.integers(0, 3))
+def test_shifting_both_sides_of_an_atom_is_the_formula_operator(parts, shift, bound: int) -> None:
+    if not parts.atoms:
+        return
+    (left, rel, right), = parts.atoms
+    term_op, formula_op = shift
+    claim = (f"G(({term_op}({left}) {rel} {term_op}({right})) <-> "
+             f"{formula_op}({left} {rel} {right}))")
+    refuted = Spec(parts.signature, (f"!{claim}",))
+    assert solve(load_program(refuted.text), bound).status == "unsat"

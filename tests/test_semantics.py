@@ -105,6 +105,20 @@ SHIFT_CASES = [
     case("G(wnext(m) != m)", 2, "sat", "wnext-of-an-enum-is-true-at-K"),
     case("c / 2 > 0 & G(next(1) * c == c)", 2, "unsat",
          "a-strong-shift-of-a-constant-factor-is-false-at-K"),
+    case("last(prev(wnext(c)) == c + 1)", 3, "unsat",
+         "no-shift-leaves-when-prev-undoes-wnext-before-K"),
+    case("last(ite(next(c) > 0, 1, 2) == 2)", 3, "sat",
+         "the-condition-of-ite-is-its-own-atom-false-at-K"),
+    case("last(!(next(c) > 0) & !(next(c) <= 0))", 3, "sat",
+         "an-atom-and-its-complement-are-both-false-at-K"),
+    case("last(wnext(next(c)) == 5) & !last(Y(wnext(next(c)) == 5))", 3, "sat",
+         "at-K-the-weak-shift-decides-one-before-the-strong-one"),
+    case("G(c == 0) & F(last & next(ite(p, c, d)) == 0)", 2, "unsat",
+         "a-shift-above-an-ite-leaves-first"),
+    case("c == 0 & d == 1 & X(c == 5 & d == 6) & !p & X p & ite(p, next(c), next(d)) == 6",
+         1, "sat", "the-ite-condition-is-judged-where-the-ite-stands"),
+    case("c == 0 & d == 1 & X(c == 5 & d == 6) & !p & X p & next(ite(p, c, d)) == 5",
+         1, "sat", "the-ite-condition-is-judged-after-the-shifts-above-it"),
 ]
 
 
