@@ -186,6 +186,16 @@ TYPES = [
                "expected a formula (bool) as the body of a quantifier"),
     error_case("calling-a-variable", "var c: int\nspec c(1) > 0", 2, 6,
                "`c` is not a definition and cannot be called"),
+    error_case("an-enum-as-a-branch-of-ite", "enum Mode { A, B }\nvar m: Mode\nvar p: bool\n"
+               "spec ite(p, m, A) == A", 4, 13,
+               "expected a number (int or real) in a branch of `ite`, but `m` is a value of enum"),
+    error_case("set-elements-are-not-ordered", "set Objs = {a, b}\nspec forall j in Objs: j < a",
+               2, 24, "set elements are compared with == and != only, not `<`"),
+    error_case("a-number-as-an-index", "set Objs = {a}\nvar v[Objs]: bool\nspec v[1]", 3, 8,
+               "an index of `v` must be an element of Objs, not `1`"),
+    error_case("an-unknown-set-as-an-index-set", "var v[Nope]: bool", 1, 7, "unknown set `Nope`"),
+    error_case("a-boolean-constant-compared", "const T1 = true\nvar c: int\nspec c > T1", 3, 10,
+               "`T1` is a formula (bool) and cannot be compared with `>`"),
 ]
 
 ARITY = [
@@ -323,9 +333,6 @@ def test_a_constant_that_depends_on_a_variable_is_an_error_even_unused(tmp_path:
     assert_error_at(result, path, 2, 11, "must have a value known at compile time")
 
 
-@pytest.mark.xfail(strict=True, reason="compiler bug: division by a constant-valued term whose "
-                   "value is 0 (`wnext(0)`) passes the checks and crashes the lowering with "
-                   "ZeroDivisionError (exit 4, internal error)")
 def test_a_division_by_a_shifted_zero_is_an_error(tmp_path: Path) -> None:
     result, path = located("var c: int\nspec c / wnext(0) > 0", tmp_path, "solve", "--bound", "1")
     assert_error_at(result, path, 2, 10, "division by zero")

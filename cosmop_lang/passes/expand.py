@@ -18,7 +18,7 @@ from ..check import types as T
 from ..check.symbols import SymbolTable, VarInfo, resolve_set, suggest
 from ..errors import NameError_, TypeError_, UsageError
 from ..ir import program as P
-from ..ir.nodes import BINARY_TEMPORAL, UNARY_TEMPORAL, Interner, Node
+from ..ir.nodes import BINARY_TEMPORAL, UNARY_TEMPORAL, Interner, Node, walk_postorder
 from ..source import Span
 
 Value = Any  # a core Node, an Elem, or a Rec
@@ -447,7 +447,7 @@ class Expander:
                 raise TypeError_(
                     f"this term is not linear: {T.text_of(node.span)} divides by the non-constant "
                     f"{T.text_of(node.args[1].span)}; divide by a constant only", node.span)
-            if b.op == "num" and b.attr == 0:
+            if _constant_value(b) == 0:
                 raise TypeError_("division by zero", node.args[1].span)
             if a.op == "num" and b.op == "num":
                 return self.num(a.attr / b.attr, node.span)
@@ -507,6 +507,27 @@ def _is_constant_valued(node: Node) -> bool:
             return False
         stack.extend(n.args)
     return True
+
+
+def _constant_value(node: Node) -> Fraction | None:
+    """The value of a constant-valued term, shifts ignored (None if it has none: an `ite`)."""
+    out: dict[int, Fraction | None] = {}
+    for n in walk_postorder(node):
+        vals = [out[id(a)] for a in n.args]
+        if n.op == "num":
+            out[id(n)] = n.attr
+        elif n.op == "shift" or (n.op in _FOLD and None not in vals):
+            out[id(n)] = vals[0] if n.op == "shift" else _FOLD[n.op](*vals)
+        else:
+            out[id(n)] = None
+    return out[id(node)]
+
+
+_FOLD: dict[str, Callable[..., Fraction]] = {
+    "neg": lambda a: -a, "add": lambda a, b: a + b, "sub": lambda a, b: a - b,
+    "mul": lambda a, b: a * b, "min": min, "max": max, "abs": abs,
+    "div": lambda a, b: a / b if b != 0 else None,
+}
 
 
 _REL: dict[str, Callable[[Fraction, Fraction], bool]] = {
