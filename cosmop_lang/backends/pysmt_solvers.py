@@ -49,7 +49,7 @@ class PysmtBackend(Backend):
         if importlib.util.find_spec(_NATIVE_MODULES[self.solver]) is None:
             return False
         if self.solver == "yices":
-            return yices_loader.load_yices_api() is not None
+            return yices_loader.probably_loadable() or yices_loader.load_yices_api() is not None
         return True
 
     def version(self) -> str | None:
@@ -95,6 +95,7 @@ class PysmtSession(Session):
         self._broken = False  # an interrupted yices context is rebuilt before further use
         self._last: str | None = None
         self._assumed: list[str] = []
+        self._last_timeout: float | None = None
 
     def _new_solver(self) -> Any:
         options: dict[str, Any] = {}
@@ -144,8 +145,11 @@ class PysmtSession(Session):
             answer = solver.solve(literals if literals else None)
         except SolverReturnedUnknownResultError:
             timed_out = timeout is not None and time.monotonic() - started >= timeout * 0.95
-            timed_out = timed_out or fired.is_set()
-            return CheckResult("unknown", "timeout" if timed_out else "incomplete")
+            if timed_out or fired.is_set():
+                return CheckResult("unknown", "timeout")
+            if self._solver_name == "z3" and "interrupted" in solver.z3.reason_unknown():
+                return CheckResult("unknown", "interrupted")  # Ctrl-C, which z3 catches itself
+            return CheckResult("unknown", "incomplete")
         except (PysmtException, AssertionError, RuntimeError) as exc:
             if fired.is_set():  # yices_stop_search makes pysmt trip on STATUS_INTERRUPTED
                 self._broken = True
@@ -185,6 +189,7 @@ class PysmtSession(Session):
         result = self._solve(assumptions, timeout)
         self._last = result.status
         self._assumed = list(assumptions)
+        self._last_timeout = timeout
         return result
 
     def values(self, symbols: Sequence[tuple[str, Sort]]) -> dict[str, Value]:
@@ -213,11 +218,14 @@ class PysmtSession(Session):
         return self._shrink_core(self._assumed)
 
     def _shrink_core(self, assumptions: list[str]) -> list[str]:
-        """Deletion-based core: drop each assumption that the rest stays unsat without."""
+        """Deletion-based core: drop each assumption the rest stays unsat without.
+
+        Each trial gets the last check's time limit; one that runs out keeps its assumption.
+        """
         core = list(assumptions)
         for dropped in list(core):
             trial = [a for a in core if a != dropped]
-            if self._solve(trial, None).status == "unsat":
+            if self._solve(trial, self._last_timeout).status == "unsat":
                 core = trial
         return core
 

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import os
 import queue
+import re
 import shlex
 import shutil
 import subprocess
@@ -32,6 +33,7 @@ from .smtlib_text import bare, declarations_text, quoted
 _VALUES_PER_REQUEST = 1000
 _STATUSES = ("sat", "unsat", "unknown")
 _IGNORED = ("success", "unsupported")
+_VERSION_NUMBER = re.compile(r"\d+(?:\.\d+)+[^\s,;)]*")
 #: longest a blocking read waits before looking at signals (a Ctrl-C) again, in seconds
 _WAKE_UP = 0.2
 
@@ -46,14 +48,17 @@ def find_program(program: str) -> str | None:
 
 @cache
 def program_version(path: str) -> str | None:
-    """The first line `PROGRAM --version` prints, or None if it does not answer within 5 s."""
+    """The version number `PROGRAM --version` prints (else its first line); None if it is silent."""
     try:
         run = subprocess.run([path, "--version"], stdin=subprocess.DEVNULL, capture_output=True,
                              text=True, timeout=5, check=False)
     except (OSError, subprocess.SubprocessError):
         return None
     lines = (run.stdout or run.stderr).strip().splitlines()
-    return lines[0].strip() if lines else None
+    if not lines:
+        return None
+    number = _VERSION_NUMBER.search(lines[0])
+    return number.group() if number else lines[0].strip()
 
 
 class SmtLibBackend(Backend):

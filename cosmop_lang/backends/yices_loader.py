@@ -50,6 +50,14 @@ def wheel_library() -> Path | None:
     return None
 
 
+def probably_loadable() -> bool:
+    """Cheap: `yices_api` is already loaded, or the wheel's library file exists."""
+    if sys.modules.get("yices_api") is not None:
+        return True
+    library = wheel_library()
+    return library is not None and library.is_file()
+
+
 def load_error() -> str | None:
     """Why the last attempt to import `yices_api` failed, or None."""
     return _load_error
