@@ -13,7 +13,9 @@ from pathlib import Path
 from typing import Any
 
 from .backends.base import SmtProblem
+from .deep import deep
 from .certify.evaluate import Evaluator
+from .check.names import check_definition_names
 from .check.symbols import SymbolTable, collect, find_import
 from .errors import CertificationError, UsageError
 from .ir import program as P
@@ -77,6 +79,7 @@ def load_modules(source: Source) -> list[P.Module]:
     return modules
 
 
+@deep
 def load_program(source: Source | str | Path, scene: Scene | dict[str, Scene] | None = None,
                  consts: dict[str, Any] | None = None) -> Program:
     """Parse, check and expand a program (from a `Source`, a path, or `.cltl` text).
@@ -100,6 +103,9 @@ def load_program(source: Source | str | Path, scene: Scene | dict[str, Scene] | 
                              f"{suggest(name, list(table.consts))}")
         overrides[name] = value
     expander = Expander(table, overrides)
+    check_definition_names(table)
+    for name, decl in table.consts.items():
+        expander._const(name, decl.span)  # every constant is checked, used or not
     constraints: list[Constraint] = []
     for decl in table.inits:
         f = expander.formula(decl.formula, {}, "in `init`")
@@ -151,10 +157,13 @@ class CompiledProblem:
     seconds: float = 0.0
 
 
-def logic_for(table: SymbolTable) -> str:
+def logic_for(table: SymbolTable, program: "Program | None" = None) -> str:
+    """The SMT logic: by the variables' types, and real-valued terms of an int-only spec."""
     types = {v.type for v in table.vars.values()}
     has_int = "int" in types or any(t.startswith("enum:") for t in types)
     has_real = "real" in types
+    if program is not None and has_int and not has_real:
+        has_real = _has_real_terms(program)
     if has_int and has_real:
         return "QF_LIRA"
     if has_real:
@@ -162,6 +171,18 @@ def logic_for(table: SymbolTable) -> str:
     if has_int:
         return "QF_LIA"
     return "QF_UF"
+
+
+def _has_real_terms(program: "Program") -> bool:
+    """Whether a non-constant term is real-valued (`ite(p, c, 0.5)`, `c / 2`)."""
+    from .ir.nodes import walk_postorder
+
+    types = program.types
+    for c in program.constraints:
+        for n in walk_postorder(c.formula):
+            if n.op != "num" and types.get(id(n)) == "real":
+                return True
+    return False
 
 
 def lower_constraints(program: Program, lowering: Lowering) -> list[tuple[Constraint, Term]]:
@@ -177,6 +198,7 @@ def lower_constraints(program: Program, lowering: Lowering) -> list[tuple[Constr
     return out
 
 
+@deep
 def compile_problem(program: Program, bound: int | None = None,
                     named: bool = False) -> CompiledProblem:
     """Lower a program for bound K into an SMT-LIB problem.
@@ -208,10 +230,11 @@ def compile_problem(program: Program, bound: int | None = None,
         body_parts.append(f"(assert {text})\n")
     decls = lowering.declarations() + [(s, "Bool") for s in selectors]
     body = "".join(printer.defs) + "".join(body_parts)
-    problem = SmtProblem(logic_for(program.table), decls, body, selectors)
+    problem = SmtProblem(logic_for(program.table, program), decls, body, selectors)
     return CompiledProblem(program, K, problem, lowering, roots, time.perf_counter() - start)
 
 
+@deep
 def certify(program: Program, trace: Trace) -> None:
     """Check every constraint on the trace with the semantic evaluator; raise if one fails."""
     enum_index = {m: i for e in program.table.enums.values() for i, m in enumerate(e.members)}
@@ -249,6 +272,7 @@ class SolveOutcome:
     extra: dict[str, Any] = field(default_factory=dict)
 
 
+@deep
 def solve(program: Program, bound: int | None = None, backend: str = "z3",
           timeout: float | None = None) -> SolveOutcome:
     """Solve for bound K; a sat answer comes back with a certified trace."""

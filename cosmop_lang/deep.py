@@ -52,3 +52,16 @@ def run_deep(fn: Callable[..., R], *args: Any, **kwargs: Any) -> R:
     if "error" in box:
         raise box["error"]
     return box["value"]
+
+
+def deep(fn: Callable[..., R]) -> Callable[..., R]:
+    """Decorate a public entry point so that it always runs on the big-stack thread."""
+    import functools
+
+    @functools.wraps(fn)
+    def wrapper(*args: Any, **kwargs: Any) -> R:
+        if threading.current_thread().name == "cosmop-pipeline":
+            return fn(*args, **kwargs)
+        return run_deep(fn, *args, **kwargs)
+
+    return wrapper

@@ -15,6 +15,7 @@ from typing import Any
 
 from .backends.base import Session
 from .compiler import Program, SolveOutcome, certify, logic_for, lower_constraints
+from .deep import deep
 from .errors import UsageError
 from .model.trace import Trace
 from .smt.terms import SmtPrinter, TermBuilder
@@ -64,6 +65,7 @@ class IncrementalEncoder:
         return selector, lowering
 
 
+@deep
 def smallest_bound(program: Program, min_bound: int = 0, max_bound: int = 100, *,
                    backend: str = "z3", timeout: float | None = None) -> SolveOutcome:
     """Scan K = min_bound..max_bound; the first sat K comes back with its certified trace."""
@@ -78,7 +80,7 @@ def smallest_bound(program: Program, min_bound: int = 0, max_bound: int = 100, *
     start = time.perf_counter()
     compile_s = solve_s = 0.0
     deadline = None if timeout is None else start + timeout
-    with solver.open(logic_for(program.table)) as session:
+    with solver.open(logic_for(program.table, program)) as session:
         encoder = IncrementalEncoder(program, session)
         for K in range(min_bound, max_bound + 1):
             t0 = time.perf_counter()

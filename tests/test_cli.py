@@ -197,6 +197,21 @@ def test_solve_json_has_timings(counter: Path) -> None:
     assert {"compile_s", "solve_s"} <= set(data["timings"])
 
 
+def test_cvc5_solves_an_int_spec_with_a_real_valued_ite(spec_file) -> None:
+    path = spec_file("var c: int\nvar p: bool\nbound 0\nspec ite(p, c, 0.5) > 0\n")
+    code, data = solve_json(path, "--backend", "cvc5")
+    assert code == 0 and data["status"] == "sat"
+
+
+def test_a_long_finite_decimal_is_an_exact_json_number(spec_file) -> None:
+    from decimal import Decimal
+
+    path = spec_file("var r: real\nbound 0\nspec r == 0.1234567890123456789\n")
+    result = run_cli("solve", path, "--format", "json")
+    data = json.loads(result.stdout, parse_float=Decimal)
+    assert data["trace"][0]["r"] == Decimal("0.1234567890123456789")
+
+
 # ---- exit code 3 ----
 def test_a_tiny_timeout_on_a_hard_problem_exits_3(spec_file) -> None:
     path = spec_file(pigeonhole(9), "pigeons.cltl")

@@ -116,9 +116,6 @@ def test_100000_deep_nesting_solves(tmp_path: Path, open_: str, close: str) -> N
     assert solved_answer(path) == (0, "sat")
 
 
-@pytest.mark.xfail(strict=True, reason="compiler bug: load_program (the public API) recurses "
-                   "along the formula's depth during expansion; only the CLI runs it on a "
-                   "big-stack thread, so a 2000-deep formula raises RecursionError from Python")
 def test_the_library_loads_a_2000_deep_formula_without_the_cli() -> None:
     # the CLI's big-stack runner raises the recursion limit for the whole process and leaves it
     # raised; put Python's default back for this call so the test does not depend on order

@@ -41,7 +41,7 @@ SYNTAX = [
     error_case("end-of-input-says-a-formula-was-expected", "var p: bool\nspec p &", 2, 8,
                "unexpected end of input; expected a formula or term"),
     error_case("a-doubled-operator-says-what-may-follow", "var p: bool\nspec p & & p", 2, 10,
-               "unexpected `&`; expected `!`, `(`, `-`, a name or a number"),
+               "unexpected `&`; expected a formula or term (a name, a number, `(`, or an operator"),
     error_case("an-unclosed-parenthesis-expects-a-closing-one", "var p: bool\nspec (p & p", 2, 11,
                "unexpected end of input; expected `)`"),
     error_case("an-extra-closing-parenthesis", "var p: bool\nspec p)", 2, 7, "unexpected `)`"),
@@ -295,46 +295,38 @@ def test_error_is_located_and_explained(tmp_path: Path, text: str, args: tuple[s
 
 
 # ---- known wrong locations or messages (see the reasons) ----
-@pytest.mark.xfail(strict=True, reason="compiler bug: a reserved word declared as a variable is "
-                   "reported at its first use as a syntax error, not at its declaration")
 def test_a_reserved_word_declared_and_used_is_reported_at_the_declaration(tmp_path: Path) -> None:
     result, path = located("var X: bool\nspec X", tmp_path)
     assert_error_at(result, path, 1, 5, "`X` is a reserved word")
 
 
-@pytest.mark.xfail(strict=True, reason="compiler bug: a reserved word after `var p:` is taken "
-                   "as a type name, so the error lands on the next token")
 def test_a_missing_type_is_reported_where_the_type_should_be(tmp_path: Path) -> None:
     result, path = located("var p:\nspec true", tmp_path)
     assert_error_at(result, path, 2, 1, "unexpected `spec`")
 
 
-@pytest.mark.xfail(strict=True, reason="compiler bug: after a name in a declaration, the LALR "
-                   "state's merged lookahead is reported as 'expected an operator ...' though "
-                   "only `=` may follow `const L`")
 def test_a_constant_without_equals_says_equals_was_expected(tmp_path: Path) -> None:
     result, path = located("const L 3", tmp_path)
     assert_error_at(result, path, 1, 9, "unexpected `3`; expected ")
     assert "`=`" in result.stderr and "operator" not in result.stderr
 
 
-@pytest.mark.xfail(strict=True, reason="compiler bug: a quantifier without `:` reports "
-                   "'expected an operator' instead of `:`")
 def test_a_quantifier_without_colon_says_colon_was_expected(tmp_path: Path) -> None:
     result, path = located("var p: bool\nset Objs = {a}\nspec forall j in Objs p", tmp_path)
     assert_error_at(result, path, 3, 23, "unexpected `p`; expected ")
     assert "`:`" in result.stderr and "operator" not in result.stderr
 
 
-@pytest.mark.xfail(strict=True, reason="compiler bug: constants are only checked where they are "
-                   "used, so `check` accepts a constant that depends on a variable")
 def test_a_constant_that_depends_on_a_variable_is_an_error_even_unused(tmp_path: Path) -> None:
     result, path = located("var c: int\nconst L = c + 1\nspec true", tmp_path)
     assert_error_at(result, path, 2, 11, "must have a value known at compile time")
 
 
-def test_a_division_by_a_shifted_zero_is_an_error(tmp_path: Path) -> None:
-    result, path = located("var c: int\nspec c / wnext(0) > 0", tmp_path, "solve", "--bound", "1")
+@pytest.mark.parametrize("args", [("check",), ("solve", "--bound", "0"), ("solve", "--bound", "1")],
+                         ids=["check", "bound-0", "bound-1"])
+def test_a_division_by_a_shifted_zero_is_an_error_whatever_the_bound(
+        tmp_path: Path, args: tuple[str, ...]) -> None:
+    result, path = located("var c: int\nspec c / wnext(0) > 0", tmp_path, *args)
     assert_error_at(result, path, 2, 10, "division by zero")
 
 

@@ -190,9 +190,6 @@ def test_binaries_answer_like_the_in_process_solve_on_random_specs(tmp_path_fact
 
 
 @needs_yices
-@pytest.mark.xfail(strict=True, reason="compiler bug: an int-only spec whose terms become real "
-                   "(ite/min/max with a real constant, abs of a division) is declared QF_LIA "
-                   "but uses to_real and `/`, which yices-smt2 (and cvc5) reject")
 @pytest.mark.parametrize("formula", ["ite(p, c, 0.5) > 0", "max(c, 0.5) == 0.5",
                                      "abs(c / 2) > 0.5"])
 def test_yices_accepts_int_specs_with_real_valued_terms(tmp_path: Path, formula: str) -> None:

@@ -11,7 +11,7 @@ from pathlib import Path
 from typing import Any
 
 from ..errors import UsageError
-from ..model.trace import Trace, json_value
+from ..model.trace import Trace, dumps, json_value
 from ..passes.primitives import ACTION_VAR
 
 PLAN_FORMAT = "cosmop-plan/1"
@@ -87,7 +87,7 @@ def plan_document(program: Any, trace: Trace, plan: list[dict[str, Any]]) -> dic
 
 def save_plan(program: Any, trace: Trace, plan: list[dict[str, Any]], path: Path) -> None:
     try:
-        Path(path).write_text(json.dumps(plan_document(program, trace, plan), indent=1) + "\n",
+        Path(path).write_text(dumps(plan_document(program, trace, plan), indent=1) + "\n",
                               encoding="utf-8")
     except OSError as e:
         raise UsageError(f"cannot write {path}: {e.strerror or e}") from None

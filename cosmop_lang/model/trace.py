@@ -87,10 +87,46 @@ def json_value(v: Any) -> Any:
             d //= 2
         while d % 5 == 0:
             d //= 5
-        if d == 1 and Fraction(repr(float(v))) == v:  # a finite decimal, exact as a JSON number
-            return float(v)
+        if d == 1:  # a finite decimal: an exact JSON number (see `dumps`)
+            if Fraction(repr(float(v))) == v:
+                return float(v)
+            return ExactDecimal(_decimal_text(v))
         return f"{v.numerator}/{v.denominator}"
     return v
+
+
+class ExactDecimal(str):
+    """A finite decimal a float cannot hold; `dumps` writes it as a bare JSON number."""
+
+
+_MARK = "\u0000exact:"
+
+
+def _decimal_text(v: Fraction) -> str:
+    from decimal import Decimal, localcontext
+
+    with localcontext() as ctx:
+        ctx.prec = 10_000
+        text = format(Decimal(v.numerator) / Decimal(v.denominator), "f")
+    return text
+
+
+def dumps(data: Any, **kwargs: Any) -> str:
+    """json.dumps, with `ExactDecimal` values written as numbers, digit for digit."""
+    import json
+    import re
+
+    def mark(o: Any) -> Any:
+        if isinstance(o, ExactDecimal):
+            return _MARK + str(o)
+        if isinstance(o, dict):
+            return {k: mark(v) for k, v in o.items()}
+        if isinstance(o, list):
+            return [mark(v) for v in o]
+        return o
+
+    text = json.dumps(mark(data), **kwargs)
+    return re.sub(r'"\\u0000exact:(-?[0-9.]+)"', r"\1", text)
 
 
 def text_value(v: Any) -> str:

@@ -10,7 +10,7 @@ from typing import Any
 from .. import exitcodes
 from ..compiler import Program, SolveOutcome, solve
 from ..errors import UsageError
-from ..model.trace import Trace, text_value
+from ..model.trace import Trace, dumps, text_value
 
 
 def trace_table(trace: Trace) -> str:
@@ -66,7 +66,7 @@ def run_solve(program: Program, bound: int | str | None, *, backend: str | None,
 
         plan = extract_plan(program, outcome.trace)
     if fmt == "json":
-        print(json.dumps(outcome_json(outcome, plan), indent=1))
+        print(dumps(outcome_json(outcome, plan), indent=1))
     else:
         print_text(outcome, plan)
     if outcome.status == "unsat" and explain:

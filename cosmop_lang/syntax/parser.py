@@ -43,7 +43,39 @@ def parse_tree(source: Source) -> Tree:
     try:
         return parser.parse(source.text)
     except UnexpectedInput as e:
-        raise _syntax_error(source, e, parser) from None
+        error = _syntax_error(source, e, parser)
+        earlier = _misused_keyword(source, parser, error.spans[0].start if error.spans else 0)
+        raise (earlier or error) from None
+
+
+_DECL_WORDS = {"var", "const", "set", "enum", "def", "scene", "import", "primitive"}
+_TYPE_WORDS = {"bool", "int", "real"}
+
+
+def _misused_keyword(source: Source, parser: Lark, before: int) -> SyntaxError_ | None:
+    """A reserved word where a declaration wants a name or a type, before offset `before`.
+
+    Lark's contextual lexer accepts a keyword where only a name fits (`var X: bool`), so the
+    parse fails later, at a use; the real mistake is the declaration, reported here instead.
+    """
+    try:
+        tokens = list(parser.lex(source.text[:before]))
+    except Exception:  # noqa: BLE001 - a text that does not even lex: keep the parser's error
+        return None
+    for i, tok in enumerate(tokens[:-1]):
+        nxt = tokens[i + 1]
+        word = str(nxt)
+        if str(tok) in _DECL_WORDS and word in KEYWORDS:
+            return SyntaxError_(
+                f"`{word}` is a reserved word and cannot be used as a name",
+                source.span(nxt.start_pos, nxt.end_pos), hint="choose another name")
+        if (str(tok) == ":" and i >= 2 and word in KEYWORDS and word not in _TYPE_WORDS
+                and any(str(t) == "var" for t in tokens[max(0, i - 8):i])
+                and not any(str(t) in (":=", "spec") for t in tokens[max(0, i - 8):i])):
+            return SyntaxError_(
+                f"unexpected `{word}`; expected a type (bool, int, real or an enum name)",
+                source.span(nxt.start_pos, nxt.end_pos))
+    return None
 
 
 def _describe_terminal(name: str, parser: Lark) -> str:
@@ -87,9 +119,13 @@ def _syntax_error(source: Source, e: UnexpectedInput, parser: Lark) -> SyntaxErr
             return SyntaxError_("unterminated block comment `/*`", source.span(start, start + 2))
         span = source.span(start, tok.end_pos if tok.end_pos is not None else start + 1)
         value = str(tok)
-        expected = _expected_text(e.expected, parser)
+        try:
+            acceptable = set(e.interactive_parser.accepts()) or set(e.expected)
+        except Exception:  # noqa: BLE001 - fall back to Lark's merged lookahead
+            acceptable = set(e.expected)
+        expected = _expected_text(acceptable, parser)
         hint = None
-        if value in KEYWORDS and "NAME" in e.expected:
+        if value in KEYWORDS and "NAME" in acceptable:
             hint = f"`{value}` is a reserved word; choose another name"
         return SyntaxError_(f"unexpected `{value}`; expected {expected}", span, hint=hint)
     if isinstance(e, UnexpectedCharacters):
