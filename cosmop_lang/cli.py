@@ -144,6 +144,8 @@ def _parse_bound(text: Optional[str]) -> Optional[int] | str:
 SpecArg = typer.Argument(..., help="the .cltl specification", show_default=False)
 SceneOpt = typer.Option(None, "--scene", help="scene file (TOML or JSON) the spec takes")
 ConstOpt = typer.Option(None, "--const", help="override a constant: NAME=NUMBER (repeatable)")
+MaxTermsOpt = typer.Option(None, "--max-terms", min=1,
+                           help="fail early (exit 3) past this many SMT terms [20,000,000]")
 BoundOpt = typer.Option(None, "--bound", "-k", help="bound K (instants 0..K), or `auto`")
 
 
@@ -168,6 +170,7 @@ def compile(  # noqa: A001 - the command's name
     output: Optional[Path] = typer.Option(None, "--output", "-o", help="write SMT-LIB2 here"),
     scene: Optional[Path] = SceneOpt,
     const: Optional[list[str]] = ConstOpt,
+    max_terms: Optional[int] = MaxTermsOpt,
 ) -> None:
     """Compile to SMT-LIB2 (set-logic, declarations, assertions, check-sat, get-model)."""
 
@@ -178,7 +181,9 @@ def compile(  # noqa: A001 - the command's name
         if k == "auto":
             raise UsageError("compile needs a number for --bound, not `auto`")
         program = _load(spec, scene, const)
-        compiled = compile_problem(program, k)  # type: ignore[arg-type]
+        from .compiler import MAX_TERMS
+
+        compiled = compile_problem(program, k, max_terms=max_terms or MAX_TERMS)  # type: ignore[arg-type]
         text = compiled.problem.script()
         if output is None:
             sys.stdout.write(text)
@@ -206,6 +211,7 @@ def solve(
     explain: bool = typer.Option(False, "--explain", help="on unsat, show conflicting pieces"),
     plot: Optional[Path] = typer.Option(None, "--plot", help="draw the plan (.png or .svg)"),
     const: Optional[list[str]] = ConstOpt,
+    max_terms: Optional[int] = MaxTermsOpt,
 ) -> None:
     """Solve within bound K and print the certified trace (and plan, with primitives)."""
 
@@ -219,6 +225,7 @@ def solve(
         return run_solve(
             program, k, backend=backend, timeout=timeout, fmt=fmt.value, min_bound=min_bound,
             max_bound=max_bound, plan_out=plan_out, explain=explain, plot=plot,
+            max_terms=max_terms,
         )
 
     guarded(body)
@@ -269,7 +276,7 @@ def plot(
         if plan is not None:
             steps = read_plan_steps(plan)
         else:
-            from .backends.registry import DEFAULT_BACKEND
+            from .backends.registry import default_backend
             from .compiler import solve as solve_program
             from .model.plan import extract_plan
 
@@ -277,9 +284,9 @@ def plot(
             if k == "auto":
                 from .search import smallest_bound
 
-                outcome = smallest_bound(program, backend=backend or DEFAULT_BACKEND)
+                outcome = smallest_bound(program, backend=backend or default_backend())
             else:
-                outcome = solve_program(program, k, backend or DEFAULT_BACKEND)  # type: ignore[arg-type]
+                outcome = solve_program(program, k, backend or default_backend())  # type: ignore[arg-type]
             if outcome.trace is None:
                 print(f"{outcome.status}: no plan to draw within bound {outcome.bound}")
                 return Outcome.for_status(outcome.status)

@@ -29,6 +29,8 @@ from .syntax.build import parse_module
 from .temporal.lower import Lowering
 
 MAX_BOUND = 100_000
+#: default limit on the number of distinct SMT terms an encoding may build (`--max-terms`)
+MAX_TERMS = 20_000_000
 
 
 @dataclass
@@ -200,14 +202,14 @@ def lower_constraints(program: Program, lowering: Lowering) -> list[tuple[Constr
 
 @deep
 def compile_problem(program: Program, bound: int | None = None,
-                    named: bool = False) -> CompiledProblem:
+                    named: bool = False, max_terms: int | None = MAX_TERMS) -> CompiledProblem:
     """Lower a program for bound K into an SMT-LIB problem.
 
     With `named`, each constraint is guarded by a selector symbol (for unsat cores)."""
     start = time.perf_counter()
     K = resolve_bound(program, bound)
     builder = TermBuilder()
-    lowering = Lowering(program.table, program.types, K, builder)
+    lowering = Lowering(program.table, program.types, K, builder, max_terms)
     roots = lower_constraints(program, lowering)
     domain = lowering.domain_constraints()
     printer = SmtPrinter()
@@ -273,12 +275,13 @@ class SolveOutcome:
 
 
 @deep
-def solve(program: Program, bound: int | None = None, backend: str = "z3",
-          timeout: float | None = None) -> SolveOutcome:
+def solve(program: Program, bound: int | None = None, backend: str | None = None,
+          timeout: float | None = None, max_terms: int | None = MAX_TERMS) -> SolveOutcome:
     """Solve for bound K; a sat answer comes back with a certified trace."""
-    from .backends.registry import get_backend
+    from .backends.registry import default_backend, get_backend
 
-    compiled = compile_problem(program, bound)
+    backend = backend or default_backend()
+    compiled = compile_problem(program, bound, max_terms=max_terms)
     solver = get_backend(backend)
     start = time.perf_counter()
     result, model = solver.solve(compiled.problem, timeout)

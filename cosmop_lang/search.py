@@ -67,9 +67,11 @@ class IncrementalEncoder:
 
 @deep
 def smallest_bound(program: Program, min_bound: int = 0, max_bound: int = 100, *,
-                   backend: str = "z3", timeout: float | None = None) -> SolveOutcome:
+                   backend: str | None = None, timeout: float | None = None) -> SolveOutcome:
     """Scan K = min_bound..max_bound; the first sat K comes back with its certified trace."""
-    from .backends.registry import get_backend
+    from .backends.registry import default_backend, get_backend
+
+    backend = backend or default_backend()
     from .compiler import check_bound
 
     min_bound, max_bound = check_bound(min_bound), check_bound(max_bound)

@@ -12,6 +12,7 @@ from pathlib import Path
 
 import pytest
 from conftest import run_cli
+from cosmop_lang.backends.registry import default_backend
 
 COUNTER = """\
 // the README's counter
@@ -119,7 +120,7 @@ def test_solve_prints_a_table_with_one_row_per_instant(counter: Path) -> None:
     result = run_cli("solve", counter)
     assert result.exit_code == 0
     lines = result.stdout.splitlines()
-    assert lines[0] == "sat within bound 5 (z3)"
+    assert lines[0] == f"sat within bound 5 ({default_backend()})"
     assert lines[1].split() == ["k", "p", "c"]
     rows = [line.split() for line in lines[2:]]
     assert [row[0] for row in rows] == ["0", "1", "2", "3", "4", "5"]
@@ -144,7 +145,7 @@ def test_solve_json_has_status_bound_backend_and_trace(counter: Path) -> None:
     code, data = solve_json(counter)
     assert code == 0
     assert {"status", "bound", "backend", "trace"} <= set(data)
-    assert (data["status"], data["bound"], data["backend"]) == ("sat", 5, "z3")
+    assert (data["status"], data["bound"], data["backend"]) == ("sat", 5, default_backend())
     assert len(data["trace"]) == 6
     assert all(set(state) == {"p", "c"} for state in data["trace"])
 

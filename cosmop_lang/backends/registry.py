@@ -10,7 +10,20 @@ from collections.abc import Callable
 from ..errors import UsageError
 from .base import Backend
 
-DEFAULT_BACKEND = "z3"
+#: the default: deterministic, and the fastest on our benchmark (docs/benchmarks.md); when it is
+#: not installed, `default_backend()` falls back to z3
+DEFAULT_BACKEND = "yices"
+FALLBACK_BACKEND = "z3"
+
+
+def default_backend() -> str:
+    """The backend used when none is named: yices if it works here, else z3."""
+    try:
+        if get_backend(DEFAULT_BACKEND).is_installed():
+            return DEFAULT_BACKEND
+    except Exception:  # noqa: BLE001 - a broken yices must not break the default
+        pass
+    return FALLBACK_BACKEND
 
 
 def _z3() -> Backend:

@@ -34,12 +34,14 @@ class Lowering:
     """Lowers core nodes of one program for bound K into terms of one `TermBuilder`."""
 
     def __init__(self, table: SymbolTable, types: dict[int, str], bound: int,
-                 builder: TermBuilder | None = None) -> None:
+                 builder: TermBuilder | None = None, max_terms: int | None = None) -> None:
         self.table = table
         self.types = types
         self.K = bound
         self.b = builder or TermBuilder()
         self._memo: dict[int, list[Any]] = {}
+        #: stop early (ResourceError) once the encoding holds more terms than this
+        self.max_terms = max_terms
         self.enum_index = {
             m: i for e in table.enums.values() for i, m in enumerate(e.members)
         }
@@ -85,6 +87,13 @@ class Lowering:
             if rule is None:
                 raise ValueError(f"internal: no lowering rule for core node `{n.op}`")
             memo[id(n)] = rule(self, n)
+            if self.max_terms is not None and len(self.b) > self.max_terms:
+                from ..errors import ResourceError
+
+                raise ResourceError(
+                    f"the encoding grew past the limit of {self.max_terms:,} terms "
+                    f"({len(self.b):,} so far at bound {self.K}); raise it with --max-terms N "
+                    "or lower the bound")
         return memo[id(node)]
 
     def _kids(self, n: Node) -> list[list[Any]]:
