@@ -294,7 +294,7 @@ def test_error_is_located_and_explained(tmp_path: Path, text: str, args: tuple[s
     assert_error_at(result, path, line, col, fragment)
 
 
-# ---- known wrong locations or messages (see the reasons) ----
+# ---- errors whose place or wording the grammar alone gets wrong (regression tests) ----
 def test_a_reserved_word_declared_and_used_is_reported_at_the_declaration(tmp_path: Path) -> None:
     result, path = located("var X: bool\nspec X", tmp_path)
     assert_error_at(result, path, 1, 5, "`X` is a reserved word")
