@@ -491,3 +491,38 @@ def random_pieces(seed: int, depth: int, *, arithmetic: bool) -> Pieces:
 def pieces(max_depth: int = 3, *, arithmetic: bool = False) -> st.SearchStrategy[Pieces]:
     return st.builds(lambda seed, depth: random_pieces(seed, depth, arithmetic=arithmetic),
                      SEEDS, st.integers(1, max_depth))
+
+
+# ---- broken texts ----
+#: tokens and characters that random edits insert into a valid spec
+MUTATION_VOCABULARY = (
+    "(", ")", "[", "]", "{", "}", ",", ":", ":=", "=", "==", "!=", "<", "<=", ">", ">=", "+", "-",
+    "*", "/", "!", "&", "|", "->", "<->", "X", "wX", "Y", "Z", "F", "G", "O", "H", "U", "W", "R",
+    "M", "S", "T", "last", "next", "prev", "wnext", "wprev", "min", "max", "abs", "ite", "forall",
+    "exists", "in", "var", "const", "set", "enum", "def", "spec", "bound", "bool", "int", "real",
+    "true", "false", "p", "q", "c", "d", "r", "m", "Idle", "Objects", "b1", "carried", "0", "1",
+    "0.5", "100000000", "/*", "*/", "//", "\n", ".", "\u00e9", "\t", "import", "scene",
+    "primitive", "frame", "init", "d0", "j1", "action",
+)
+
+
+def random_mutation(seed: int) -> str:
+    """A valid core spec (with a bound line) after one to three random edits."""
+    rng = random.Random(seed)
+    text = random_core_spec(seed, 3).with_bound(rng.randint(0, 3))
+    for _ in range(rng.randint(1, 3)):
+        i = rng.randrange(len(text) + 1)
+        edit = rng.random()
+        if edit < 0.4:
+            text = text[:i] + " " + rng.choice(MUTATION_VOCABULARY) + " " + text[i:]
+        elif edit < 0.7:
+            text = text[:i] + text[min(len(text), i + rng.randint(1, 6)):]
+        else:
+            j = min(len(text), i + rng.randint(1, 4))
+            text = text[:i] + rng.choice(MUTATION_VOCABULARY) + text[j:]
+    return text
+
+
+def mutated_specs() -> st.SearchStrategy[str]:
+    """Spec texts broken by random edits (most are invalid, some still valid)."""
+    return st.builds(random_mutation, SEEDS)

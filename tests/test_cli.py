@@ -12,6 +12,7 @@ from pathlib import Path
 
 import pytest
 from conftest import run_cli
+
 from cosmop_lang.backends.registry import default_backend
 
 COUNTER = """\
@@ -293,3 +294,31 @@ def test_const_flag_needs_name_equals_number(spec_file) -> None:
     result = run_cli("check", spec_file(CONSTANT), "--const", "L=abc")
     assert result.exit_code == 2
     assert "--const takes NAME=NUMBER, not 'L=abc'" in result.stderr
+
+
+# ---- exit code 4 ----
+def test_a_model_that_fails_certification_exits_4_and_says_so(counter: Path, monkeypatch) -> None:
+    from cosmop_lang.certify.evaluate import Evaluator
+
+    def always_false(self, formula):  # an evaluator that rejects every model
+        return [False] * (self.K + 1)
+
+    monkeypatch.setattr(Evaluator, "truth", always_false)
+    result = run_cli("solve", counter)
+    assert result.exit_code == 4
+    assert "certification failed" in result.stderr
+    assert "Traceback" not in result.stderr
+
+
+def test_an_unexpected_exception_exits_4_without_a_traceback(counter: Path, monkeypatch) -> None:
+    from cosmop_lang import compiler
+
+    def broken(*args, **kwargs):
+        raise RuntimeError("boom")
+
+    monkeypatch.delenv("COSMOP_DEBUG", raising=False)
+    monkeypatch.setattr(compiler, "compile_problem", broken)
+    result = run_cli("solve", counter)
+    assert result.exit_code == 4
+    assert result.stderr.startswith("internal error: RuntimeError: boom")
+    assert "Traceback" not in result.stderr

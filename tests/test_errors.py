@@ -13,6 +13,8 @@ from pathlib import Path
 
 import pytest
 from conftest import CliResult, run_cli
+from hypothesis import given
+from strategies import examples, mutated_specs
 
 
 def located(text: str, tmp_path: Path, *args: str) -> tuple[CliResult, Path]:
@@ -460,3 +462,19 @@ def test_a_real_process_reports_a_binary_file_as_a_whole_file_error(cosmopc,
     assert result.exit_code == 2
     assert result.stderr.startswith("spec.cltl: error: ")
     assert "Traceback" not in result.stderr
+
+
+# ---- any input: a located error or an answer, never an internal error ----
+@examples(100)
+@given(text=mutated_specs())
+def test_a_randomly_broken_spec_gets_an_answer_or_an_input_error(tmp_path_factory,
+                                                                  text: str) -> None:
+    path = tmp_path_factory.mktemp("broken") / "spec.cltl"
+    path.write_text(text, encoding="utf-8")
+    for args in (("check",), ("solve", "--bound", "1")):
+        result = run_cli(*args, path)
+        assert result.exit_code in (0, 1, 2), result.stderr
+        assert "Traceback" not in result.stderr and "internal error" not in result.stderr
+        if result.exit_code == 2:
+            first = result.stderr.splitlines()[0]
+            assert first.startswith((f"{path}:", "error: ")), first
