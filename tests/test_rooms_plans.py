@@ -26,8 +26,8 @@ _GOAL = re.compile(
     r"spec last\((-?\d+) <= x <= (-?\d+) & (-?\d+) <= y <= (-?\d+)\)")
 
 
-def write_rooms(rooms: int, out: Path) -> tuple[Path, Path]:
-    r = run_cli("example", "rooms", "--rooms", str(rooms), "--size", SIZE_M, "-o", out)
+def write_rooms(rooms: int, out: Path, size_m: str = SIZE_M) -> tuple[Path, Path]:
+    r = run_cli("example", "rooms", "--rooms", str(rooms), "--size", size_m, "-o", out)
     assert r.exit_code == 0, (r.stdout, r.stderr)
     return out / "task.cltl", out / "scene.toml"
 
@@ -203,3 +203,20 @@ def test_49_rooms_solve_at_6n_minus_4_and_the_plan_replays(tmp_path):
     scene, goal = load_scene(scene_file), goal_of(task)
     out, doc = solve_json(task, scene_file, tmp_path)
     assert_valid_rooms_plan(scene, goal, out, doc, 38)
+
+
+@pytest.mark.xfail(strict=True, reason=(
+    "rooms generator: with rooms at most 2 m wide the door offset is side/4 (or side/2), so the "
+    "last door's far pose lies on the edge of the goal square (or on the next door's pose) and "
+    "no final GoTo is needed: the smallest K is below the 4n - 3 the generated task promises"))
+def test_small_rooms_keep_the_promised_smallest_bound_4n_minus_3(tmp_path):
+    """`cosmopc example rooms --rooms 9 --size 3.3`: task.cltl says the smallest K is 4n - 3 = 9;
+    --bound auto finds 8, with a plan the checker accepts (GoTo, Push four times, no final
+    GoTo: the last Push ends at x = 825, the goal's xmin)."""
+    task, scene_file = write_rooms(9, tmp_path, size_m="3.3")
+    scene, goal = load_scene(scene_file), goal_of(task)
+    assert "the smallest is 4n - 3" in task.read_text(encoding="utf-8")
+    out, doc = solve_json(task, scene_file, tmp_path, "--bound", "auto")
+    assert check_plan_document(scene, doc) == []
+    assert in_goal(replay_states(doc["initial"], doc["plan"])[-1], goal)
+    assert out["bound"] == 4 * 3 - 3
