@@ -7,12 +7,14 @@ never with an internal error. The 100 kB spec is solved only (solving compiles i
 
 from __future__ import annotations
 
+import os
 import re
+import subprocess
 import sys
 from pathlib import Path
 
 import pytest
-from conftest import run_cli
+from conftest import ROOT, run_cli
 
 from cosmop_lang.compiler import load_program
 
@@ -126,3 +128,27 @@ def test_the_library_loads_a_2000_deep_formula_without_the_cli() -> None:
     finally:
         sys.setrecursionlimit(limit)
     assert len(program.constraints) == 1
+
+
+# ---- a large bound: the encoding is linear in |φ|·K, and so must compiling be ----
+_COMPILE_UNDER_A_MEMORY_LIMIT = """
+import resource, sys
+resource.setrlimit(resource.RLIMIT_AS, (1_500_000_000, 1_500_000_000))
+from cosmop_lang.compiler import compile_problem, load_program
+program = load_program("var p: bool\\nvar c: int\\nspec " + sys.argv[2])
+print(len(compile_problem(program, int(sys.argv[1])).problem.script()))
+"""
+
+
+@pytest.mark.skipif(sys.platform != "linux", reason="needs RLIMIT_AS")
+@pytest.mark.xfail(strict=True, reason="compiler bug: the SMT-LIB printer keeps the inlined text "
+                   "of every single-use subterm, so the chain of a G (or F, U, ...) over K "
+                   "instants costs O(K^2) memory: `spec G p` at K=30000 exhausts 1.5 GB for a "
+                   "400 kB script (at K=50000 a 24 GB machine runs out)")
+@pytest.mark.parametrize("formula", ["G p", "F(last & H(wprev(c) <= c))"], ids=["G", "H"])
+def test_a_bound_of_30000_compiles_within_1_5_gb(formula: str) -> None:
+    env = dict(os.environ, PYTHONPATH=str(ROOT))
+    run = subprocess.run([sys.executable, "-c", _COMPILE_UNDER_A_MEMORY_LIMIT, "30000", formula],
+                         check=False, capture_output=True, text=True, timeout=300, env=env)
+    assert run.returncode == 0, run.stderr[-500:]
+    assert 0 < int(run.stdout) < 5_000_000
