@@ -189,14 +189,19 @@ def _has_real_terms(program: "Program") -> bool:
 
 def lower_constraints(program: Program, lowering: Lowering) -> list[tuple[Constraint, Term]]:
     """Each constraint as one Boolean term: at instant 0, or conjoined over steps 0..K-1."""
+    from .temporal.templates import is_step_local, templates_of
+
     b = lowering.b
+    templates = templates_of(b)
     out = []
     for c in program.constraints:
-        values = lowering.at(c.formula)
         if c.instants == "initial":
-            out.append((c, values[0]))
+            out.append((c, lowering.at(c.formula)[0]))
+        elif is_step_local(c.formula):
+            steps = [templates.apply(lowering, c.formula, k) for k in range(lowering.K)]
+            out.append((c, b.and_(steps)))
         else:
-            out.append((c, b.and_(values[: lowering.K])))
+            out.append((c, b.and_(lowering.at(c.formula)[: lowering.K])))
     return out
 
 
@@ -231,7 +236,7 @@ def compile_problem(program: Program, bound: int | None = None,
         text = printer.text(term)
         body_parts.append(f"(assert {text})\n")
     decls = lowering.declarations() + [(s, "Bool") for s in selectors]
-    body = "".join(printer.defs) + "".join(body_parts)
+    body = "".join(builder.preamble) + "".join(printer.defs) + "".join(body_parts)
     problem = SmtProblem(logic_for(program.table, program), decls, body, selectors)
     return CompiledProblem(program, K, problem, lowering, roots, time.perf_counter() - start)
 

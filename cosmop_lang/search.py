@@ -32,6 +32,7 @@ class IncrementalEncoder:
         self.printer = SmtPrinter()
         self._declared: set[str] = set()
         self._sent_defs = 0
+        self._sent_preamble = 0
 
     def declarations_upto(self, K: int) -> list[tuple[str, str]]:
         new = []
@@ -58,8 +59,9 @@ class IncrementalEncoder:
         self.printer.count(guarded + domain)
         asserts = "".join(f"(assert {self.printer.text(t)})\n" for t in guarded + domain
                           if t is not b.true)
-        defs = "".join(self.printer.defs[self._sent_defs:])
+        defs = "".join(b.preamble[self._sent_preamble:] + self.printer.defs[self._sent_defs:])
         self._sent_defs = len(self.printer.defs)
+        self._sent_preamble = len(b.preamble)
         decls = self.declarations_upto(K) + [(selector, "Bool")]
         self.session.add(decls, defs + asserts)
         return selector, lowering

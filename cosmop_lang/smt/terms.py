@@ -46,6 +46,8 @@ class TermBuilder:
     def __init__(self) -> None:
         self._table: dict[tuple, Term] = {}
         self._next = 0
+        #: `define-fun` commands with parameters (per-step templates), emitted before all else
+        self.preamble: list[str] = []
         self.true = self._make("true", (), "Bool", ("true",))
         self.false = self._make("false", (), "Bool", ("false",))
 
@@ -134,6 +136,10 @@ class TermBuilder:
         if a.id > b.id:
             a, b = b, a
         return self._make("iff", (a, b), "Bool", ("iff", a.id, b.id))
+
+    def call(self, name: str, args: tuple[str, ...]) -> Term:
+        """A Boolean macro applied to symbols: `(name a b ...)` (see temporal.templates)."""
+        return self._make("call", (name, args), "Bool", ("call", name, args))
 
     # ---- arithmetic ----
     def avar(self, name: str, sort: str) -> Term:
@@ -255,8 +261,13 @@ def _num_text(x: Number, real: bool) -> str:
 class SmtPrinter:
     """Prints terms as SMT-LIB2; subterms used more than once become `define-fun` macros."""
 
-    def __init__(self, prefix: str = "_t") -> None:
+    def __init__(self, prefix: str = "_t", rename: dict[str, str] | None = None,
+                 inline_all: bool = False) -> None:
         self.prefix = prefix
+        #: symbol -> text (the parameters of a template)
+        self.rename = rename or {}
+        #: never name shared subterms (inside a template, where macros cannot see parameters)
+        self.inline_all = inline_all
         self.defs: list[str] = []
         self._text: dict[int, str] = {}
         self._named: dict[int, str] = {}
@@ -292,7 +303,8 @@ class SmtPrinter:
                 stack.extend((c, False) for c in kids if c.id not in self._text)
                 continue
             body = self._render(t)
-            if self._uses.get(t.id, 0) > 1 and t.op not in ("bvar", "avar", "true", "false"):
+            if (not self.inline_all and self._uses.get(t.id, 0) > 1
+                    and t.op not in ("bvar", "avar", "true", "false")):
                 name = f"{self.prefix}{t.id}"
                 self.defs.append(f"(define-fun {name} () {t.sort} {body})\n")
                 body = name
@@ -305,7 +317,9 @@ class SmtPrinter:
         if op in ("true", "false"):
             return op
         if op in ("bvar", "avar"):
-            return t.args[0]
+            return self.rename.get(t.args[0], t.args[0])
+        if op == "call":
+            return f"({t.args[0]} {' '.join(t.args[1])})"
         if op == "not":
             return f"(not {tx[t.args[0].id]})"
         if op in ("and", "or"):

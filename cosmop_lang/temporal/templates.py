@@ -1,0 +1,130 @@
+"""Per-step templates: a step constraint lowered once, then applied to each step's symbols.
+
+A primitive's or frame's formula that looks no further than the next state (no past operators,
+no temporal operators but one level of `X`/`wX`, shifts `next`/`wnext` at depth one) has the same
+shape at every step k < K, where its shifts never leave the trace. It is lowered once on a
+two-state window into a `define-fun` with the current and next state as parameters, and each
+step asserts one application of it: O(|φ| + K) Python work instead of O(|φ| · K). Solvers
+expand the macro, so the problem they see is the same.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+from ..ir.nodes import BINARY_TEMPORAL, UNARY_TEMPORAL, Node, walk_postorder
+from ..smt.terms import SmtPrinter, Term, TermBuilder
+
+if TYPE_CHECKING:
+    from .lower import Lowering
+
+_FORWARD = {"next": 1, "wnext": 1, "X": 1, "wX": 1}
+_BACKWARD = {"prev", "wprev", "Y", "Z"}
+
+
+def is_step_local(formula: Node) -> bool:
+    """Whether the formula's value at a step k < K depends on states k and k+1 only, and
+    exactly as on a two-state window (no shift leaves the window where it stays in the trace)."""
+    depth: dict[int, int] = {}
+    for n in walk_postorder(formula):
+        op = n.op
+        if op in _BACKWARD or op in ("last0", "lastf"):
+            return False
+        if op in UNARY_TEMPORAL and op not in _FORWARD or op in BINARY_TEMPORAL:
+            return False
+        inner = max((depth[id(a)] for a in n.args), default=0)
+        d = inner + (1 if op in _FORWARD or (op == "shift" and n.attr in _FORWARD) else 0)
+        if op == "shift" and n.attr not in _FORWARD:
+            return False
+        if d > 1:
+            return False
+        depth[id(n)] = d
+    return True
+
+
+def templates_of(builder: TermBuilder) -> "Templates":
+    """The templates kept with a builder (one set per problem, shared across bounds)."""
+    found = getattr(builder, "_templates", None)
+    if found is None:
+        found = Templates(builder)
+        builder._templates = found  # type: ignore[attr-defined]
+    return found
+
+
+class Templates:
+    """The templates of one problem, defined once in the builder's preamble."""
+
+    def __init__(self, builder: TermBuilder) -> None:
+        self.builder = builder
+        self._made: dict[int, tuple[str, list[tuple[str, tuple[str, ...], int]], Term | None]] = {}
+
+    def apply(self, lowering: "Lowering", formula: Node, k: int) -> Term:
+        """The formula at step k, as an application of its template."""
+        made = self._made.get(id(formula))
+        if made is None:
+            made = self._define(lowering, formula)
+            self._made[id(formula)] = made
+        name, params, constant = made
+        if constant is not None:
+            return constant
+        from .lower import symbol_name
+
+        args = tuple(symbol_name(var, index, k + offset) for var, index, offset in params)
+        return self.builder.call(name, args)
+
+    def _define(self, lowering: "Lowering", formula: Node
+                ) -> tuple[str, list[tuple[str, tuple[str, ...], int]], Term | None]:
+        from .lower import Lowering
+
+        window = Lowering(lowering.table, lowering.types, 1, TermBuilder())
+        body = window.at(formula)[0]
+        if body.op in ("true", "false"):
+            return "", [], self.builder.const(body.op == "true")
+        symbols = _symbols(body)
+        params: list[tuple[str, tuple[str, ...], int]] = []
+        rename: dict[str, str] = {}
+        decls = []
+        for i, (sym, sort) in enumerate(sorted(symbols.items())):
+            base, _, instant = sym.rpartition("@")
+            var, index = _split_base(lowering, base)
+            pname = f"p{i}"
+            rename[sym] = pname
+            params.append((var, index, int(instant)))
+            decls.append(f"({pname} {sort})")
+        name = f"_step{len(self._made)}"
+        printer = SmtPrinter(rename=rename, inline_all=True)
+        text = printer.text(body)
+        self.builder.preamble.append(f"(define-fun {name} ({' '.join(decls)}) Bool {text})\n")
+        return name, params, None
+
+
+def _symbols(root: Term) -> dict[str, str]:
+    out: dict[str, str] = {}
+    seen: set[int] = set()
+    stack = [root]
+    while stack:
+        t = stack.pop()
+        if t.id in seen:
+            continue
+        seen.add(t.id)
+        if t.op in ("bvar", "avar"):
+            out[t.args[0]] = t.sort
+            continue
+        if t.op in ("not", "and", "or", "iff"):
+            stack.extend(t.args)
+        elif t.op == "cmp":
+            stack.extend(a for a, _ in t.args[2])
+        elif t.op == "aite":
+            cond, a, b = t.args
+            stack.append(cond)
+            stack.extend(x for x, _ in a[1])
+            stack.extend(x for x, _ in b[1])
+    return out
+
+
+def _split_base(lowering: "Lowering", base: str) -> tuple[str, tuple[str, ...]]:
+    """`carried.b1` -> ('carried', ('b1',)), using the declared variables."""
+    if base in lowering.table.vars:
+        return base, ()
+    name, *index = base.split(".")
+    return name, tuple(index)
