@@ -141,10 +141,6 @@ print(len(compile_problem(program, int(sys.argv[1])).problem.script()))
 
 
 @pytest.mark.skipif(sys.platform != "linux", reason="needs RLIMIT_AS")
-@pytest.mark.xfail(strict=True, reason="compiler bug: the SMT-LIB printer keeps the inlined text "
-                   "of every single-use subterm, so the chain of a G (or F, U, ...) over K "
-                   "instants costs O(K^2) memory: `spec G p` at K=30000 exhausts 1.5 GB for a "
-                   "400 kB script (at K=50000 a 24 GB machine runs out)")
 @pytest.mark.parametrize("formula", ["G p", "F(last & H(wprev(c) <= c))"], ids=["G", "H"])
 def test_a_bound_of_30000_compiles_within_1_5_gb(formula: str) -> None:
     env = dict(os.environ, PYTHONPATH=str(ROOT))

@@ -303,7 +303,9 @@ class SmtPrinter:
                 stack.extend((c, False) for c in kids if c.id not in self._text)
                 continue
             body = self._render(t)
-            if (not self.inline_all and self._uses.get(t.id, 0) > 1
+            # shared subterms get a name, and so do long ones: inlining a long chain (G p at a
+            # large K) into each parent would copy it again at every level
+            if (not self.inline_all and (self._uses.get(t.id, 0) > 1 or len(body) > 400)
                     and t.op not in ("bvar", "avar", "true", "false")):
                 name = f"{self.prefix}{t.id}"
                 self.defs.append(f"(define-fun {name} () {t.sort} {body})\n")
