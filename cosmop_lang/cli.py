@@ -298,6 +298,26 @@ def plot(
     guarded(body)
 
 
+@app.command()
+def bench(
+    tables: str = typer.Option("II,III,IV,V", "--tables", help="paper tables to run"),
+    backends: str = typer.Option("z3,yices", "--backends", help="backends, comma-separated"),
+    runs: int = typer.Option(3, "--runs", "-n", min=1, help="runs per row and backend"),
+    out: Path = typer.Option(Path("bench-results"), "--out", "-o", help="output folder"),
+    auto: bool = typer.Option(False, "--auto", help="also time --bound auto per row"),
+    quick: bool = typer.Option(False, "--quick", help="the smallest row of each table, 1 run"),
+) -> None:
+    """Reproduce the paper's benchmark tables (II-V) on the rooms generator."""
+
+    def body() -> int:
+        from .report.bench import bench_main
+
+        return bench_main(tables, backends, 1 if quick else runs, out, auto=auto, quick=quick,
+                          command_line=" ".join(sys.argv))
+
+    guarded(body)
+
+
 class ExampleName(str, Enum):
     cleanup = "cleanup"
     rooms = "rooms"
