@@ -19,7 +19,10 @@ _EXPORTS = {
     "parse_module": "syntax.build",
 }
 
-__all__ = sorted(_EXPORTS) + ["__version__"]
+__all__ = [
+    "CompiledProblem", "CosmopError", "Program", "SolveOutcome", "Trace", "__version__", "certify",
+    "compile_problem", "load_program", "parse_module", "solve",
+]
 
 
 def __getattr__(name: str) -> Any:

@@ -11,9 +11,10 @@ import json
 import os
 import signal
 import sys
+from collections.abc import Callable
 from enum import Enum
 from pathlib import Path
-from typing import Any, Callable, Optional
+from typing import Any, ClassVar
 
 import typer
 
@@ -40,7 +41,7 @@ class Outcome:
     5 `run` did not complete or recorded a safety violation.
     """
 
-    STATUS = {"sat": exitcodes.SUCCESS, "unsat": exitcodes.UNSAT, "unknown": exitcodes.UNKNOWN}
+    STATUS: ClassVar[dict[str, int]] = {"sat": exitcodes.SUCCESS, "unsat": exitcodes.UNSAT, "unknown": exitcodes.UNKNOWN}
 
     @staticmethod
     def for_status(status: str) -> int:
@@ -90,7 +91,7 @@ def guarded(fn: Callable[[], int]) -> None:
     except RecursionError:
         _err("internal error: recursion too deep; please report this input")
         code = exitcodes.INTERNAL
-    except Exception as e:  # noqa: BLE001 - the one boundary where anything is caught
+    except Exception as e:
         if os.environ.get("COSMOP_DEBUG"):
             raise
         _err(f"internal error: {type(e).__name__}: {e}\n(this is a bug in cosmop-lang; "
@@ -107,7 +108,7 @@ class Format(str, Enum):
     json = "json"
 
 
-def _load(spec: Path, scene: Optional[Path], consts: Optional[list[str]] = None):
+def _load(spec: Path, scene: Path | None, consts: list[str] | None = None):
     from fractions import Fraction
 
     from .compiler import load_program
@@ -130,7 +131,7 @@ def _load(spec: Path, scene: Optional[Path], consts: Optional[list[str]] = None)
     return load_program(Source.from_file(spec), scene_obj, values)
 
 
-def _parse_bound(text: Optional[str]) -> Optional[int] | str:
+def _parse_bound(text: str | None) -> int | None | str:
     if text is None:
         return None
     if text == "auto":
@@ -150,8 +151,8 @@ BoundOpt = typer.Option(None, "--bound", "-k", help="bound K (instants 0..K), or
 
 
 @app.command()
-def check(spec: Path = SpecArg, scene: Optional[Path] = SceneOpt,
-          const: Optional[list[str]] = ConstOpt) -> None:
+def check(spec: Path = SpecArg, scene: Path | None = SceneOpt,
+          const: list[str] | None = ConstOpt) -> None:
     """Parse and type-check a specification."""
 
     def body() -> int:
@@ -164,13 +165,13 @@ def check(spec: Path = SpecArg, scene: Optional[Path] = SceneOpt,
 
 
 @app.command()
-def compile(  # noqa: A001 - the command's name
+def compile(
     spec: Path = SpecArg,
-    bound: Optional[str] = BoundOpt,
-    output: Optional[Path] = typer.Option(None, "--output", "-o", help="write SMT-LIB2 here"),
-    scene: Optional[Path] = SceneOpt,
-    const: Optional[list[str]] = ConstOpt,
-    max_terms: Optional[int] = MaxTermsOpt,
+    bound: str | None = BoundOpt,
+    output: Path | None = typer.Option(None, "--output", "-o", help="write SMT-LIB2 here"),
+    scene: Path | None = SceneOpt,
+    const: list[str] | None = ConstOpt,
+    max_terms: int | None = MaxTermsOpt,
 ) -> None:
     """Compile to SMT-LIB2 (set-logic, declarations, assertions, check-sat, get-model)."""
 
@@ -200,18 +201,18 @@ def compile(  # noqa: A001 - the command's name
 @app.command()
 def solve(
     spec: Path = SpecArg,
-    bound: Optional[str] = BoundOpt,
-    backend: Optional[str] = typer.Option(None, "--backend", "-b", help="solver backend"),
-    timeout: Optional[float] = typer.Option(None, "--timeout", help="seconds per solver call"),
+    bound: str | None = BoundOpt,
+    backend: str | None = typer.Option(None, "--backend", "-b", help="solver backend"),
+    timeout: float | None = typer.Option(None, "--timeout", help="seconds per solver call"),
     fmt: Format = typer.Option(Format.text, "--format", "-f", help="text or json"),
-    scene: Optional[Path] = SceneOpt,
+    scene: Path | None = SceneOpt,
     min_bound: int = typer.Option(0, "--min-bound", help="with --bound auto: first K tried"),
     max_bound: int = typer.Option(100, "--max-bound", help="with --bound auto: last K tried"),
-    plan_out: Optional[Path] = typer.Option(None, "--plan-out", help="save the plan as JSON"),
+    plan_out: Path | None = typer.Option(None, "--plan-out", help="save the plan as JSON"),
     explain: bool = typer.Option(False, "--explain", help="on unsat, show conflicting pieces"),
-    plot: Optional[Path] = typer.Option(None, "--plot", help="draw the plan (.png or .svg)"),
-    const: Optional[list[str]] = ConstOpt,
-    max_terms: Optional[int] = MaxTermsOpt,
+    plot: Path | None = typer.Option(None, "--plot", help="draw the plan (.png or .svg)"),
+    const: list[str] | None = ConstOpt,
+    max_terms: int | None = MaxTermsOpt,
 ) -> None:
     """Solve within bound K and print the certified trace (and plan, with primitives)."""
 
@@ -255,10 +256,10 @@ def backends(fmt: Format = typer.Option(Format.text, "--format", "-f")) -> None:
 def plot(
     spec: Path = SpecArg,
     scene: Path = typer.Option(..., "--scene", help="scene file (TOML or JSON)"),
-    plan: Optional[Path] = typer.Option(None, "--plan", help="a plan saved by solve --plan-out"),
+    plan: Path | None = typer.Option(None, "--plan", help="a plan saved by solve --plan-out"),
     output: Path = typer.Option(..., "--output", "-o", help="picture to write (.png or .svg)"),
-    bound: Optional[str] = BoundOpt,
-    backend: Optional[str] = typer.Option(None, "--backend", "-b"),
+    bound: str | None = BoundOpt,
+    backend: str | None = typer.Option(None, "--backend", "-b"),
 ) -> None:
     """Draw the scene and a plan (from --plan, or solved now)."""
 
@@ -329,7 +330,7 @@ def example(
     output: Path = typer.Option(..., "--output", "-o", help="folder to write into"),
     rooms: int = typer.Option(9, "--rooms", help="rooms: number of rooms (a square n*n)"),
     size: float = typer.Option(32.0, "--size", help="rooms: side of the square in metres"),
-    bound: Optional[int] = typer.Option(None, "--bound", help="rooms: the task's bound (6n-4)"),
+    bound: int | None = typer.Option(None, "--bound", help="rooms: the task's bound (6n-4)"),
 ) -> None:
     """Write a bundled example (task.cltl + scene.toml) into a folder."""
 

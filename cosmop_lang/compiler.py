@@ -13,10 +13,10 @@ from pathlib import Path
 from typing import Any
 
 from .backends.base import SmtProblem
-from .deep import deep
 from .certify.evaluate import Evaluator
 from .check.names import check_definition_names
 from .check.symbols import SymbolTable, collect, find_import
+from .deep import deep
 from .errors import CertificationError, UsageError
 from .ir import program as P
 from .ir.nodes import Node
@@ -159,7 +159,7 @@ class CompiledProblem:
     seconds: float = 0.0
 
 
-def logic_for(table: SymbolTable, program: "Program | None" = None) -> str:
+def logic_for(table: SymbolTable, program: Program | None = None) -> str:
     """The SMT logic: by the variables' types, and real-valued terms of an int-only spec."""
     types = {v.type for v in table.vars.values()}
     has_int = "int" in types or any(t.startswith("enum:") for t in types)
@@ -175,7 +175,7 @@ def logic_for(table: SymbolTable, program: "Program | None" = None) -> str:
     return "QF_UF"
 
 
-def _has_real_terms(program: "Program") -> bool:
+def _has_real_terms(program: Program) -> bool:
     """Whether a non-constant term is real-valued (`ite(p, c, 0.5)`, `c / 2`)."""
     from .ir.nodes import walk_postorder
 

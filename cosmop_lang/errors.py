@@ -7,7 +7,8 @@ exit code (see `cosmop_lang.exitcodes`).
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Sequence
+from collections.abc import Sequence
+from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:
     from .source import Span
@@ -22,7 +23,7 @@ class CosmopError(Exception):
     def __init__(
         self,
         message: str,
-        spans: "Sequence[Span] | Span | None" = None,
+        spans: Sequence[Span] | Span | None = None,
         *,
         path: str | None = None,
         hint: str | None = None,

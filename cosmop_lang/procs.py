@@ -41,7 +41,7 @@ def kill_all() -> None:
                 if proc.is_alive():
                     proc.kill()
                     proc.join(timeout=5)
-        except Exception:  # noqa: BLE001 - best effort on the way out
+        except Exception:  # noqa: BLE001, S110 - best effort on the way out
             pass
 
 

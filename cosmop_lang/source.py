@@ -33,7 +33,7 @@ class Source:
         self._line_starts = starts
 
     @classmethod
-    def from_file(cls, path: str | Path) -> "Source":
+    def from_file(cls, path: str | Path) -> Source:
         """Read a UTF-8 text file, turning every way it can fail into a `FileError`."""
         from .errors import FileError
 
@@ -55,8 +55,7 @@ class Source:
             raise FileError(
                 f"not valid UTF-8 (byte 0x{data[e.start]:02x} at offset {e.start})", path=name
             ) from None
-        if text.startswith("\ufeff"):
-            text = text[1:]
+        text = text.removeprefix("\ufeff")
         return cls(name, text)
 
     def line_col(self, offset: int) -> tuple[int, int]:
@@ -72,7 +71,7 @@ class Source:
             end = len(self.text)
         return self.text[start:end].rstrip("\r")
 
-    def span(self, start: int, end: int) -> "Span":
+    def span(self, start: int, end: int) -> Span:
         return Span(self, start, max(start, end))
 
 
@@ -110,7 +109,7 @@ class Span:
     def __repr__(self) -> str:
         return f"<{self.location()}>"
 
-    def join(self, other: "Span | None") -> "Span":
+    def join(self, other: Span | None) -> Span:
         if other is None or other.source is not self.source:
             return self
         return Span(self.source, min(self.start, other.start), max(self.end, other.end))
@@ -122,7 +121,7 @@ def _window(text: str, col: int) -> str:
     return text[lo : lo + 160]
 
 
-def format_error(err: "CosmopError", severity: str = "error") -> str:
+def format_error(err: CosmopError, severity: str = "error") -> str:
     """Render an error: located (`FILE:LINE:COL: error: ...` + snippet) or whole-file."""
     lines: list[str] = []
     if err.spans:

@@ -9,8 +9,9 @@ path from it down through its shifts. It shares no code with `temporal.lower`.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from fractions import Fraction
-from typing import Any, Callable
+from typing import Any
 
 from ..ir.nodes import Node, walk_postorder
 
@@ -47,7 +48,7 @@ class Evaluator:
         return any(psi[i] and all(phi[j] for j in range(k, i)) for i in range(k, self.K + 1))
 
     def _since(self, phi: list[bool], psi: list[bool], k: int) -> bool:
-        return any(psi[i] and all(phi[j] for j in range(i + 1, k + 1)) for i in range(0, k + 1))
+        return any(psi[i] and all(phi[j] for j in range(i + 1, k + 1)) for i in range(k + 1))
 
     def _instants(self) -> range:
         return range(self.K + 1)

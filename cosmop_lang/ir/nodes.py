@@ -9,8 +9,9 @@ Nodes compare by identity; `Interner` hash-conses core nodes so equal subtrees a
 
 from __future__ import annotations
 
+from collections.abc import Iterator
 from fractions import Fraction
-from typing import Any, Iterator
+from typing import Any
 
 from ..source import Span
 
@@ -38,15 +39,15 @@ SURFACE_OPS = CORE_OPS | frozenset(
 class Node:
     """An immutable IR node; see the module docstring."""
 
-    __slots__ = ("op", "args", "attr", "span")
+    __slots__ = ("args", "attr", "op", "span")
 
     op: str
-    args: tuple["Node", ...]
+    args: tuple[Node, ...]
     attr: Any
     span: Span | None
 
     def __init__(
-        self, op: str, args: tuple["Node", ...] = (), attr: Any = None, span: Span | None = None
+        self, op: str, args: tuple[Node, ...] = (), attr: Any = None, span: Span | None = None
     ) -> None:
         object.__setattr__(self, "op", op)
         object.__setattr__(self, "args", args)

@@ -134,7 +134,21 @@ class Module:
 
 
 __all__ = [
-    "Binding", "BoundDecl", "ConstDecl", "Decl", "DefDecl", "EnumDecl", "FrameDecl", "ImportDecl",
-    "InitDecl", "Module", "PrimitiveDecl", "SceneDecl", "SetDecl", "SetRef", "SpecDecl", "VarDecl",
+    "Binding",
+    "BoundDecl",
+    "ConstDecl",
+    "Decl",
+    "DefDecl",
+    "EnumDecl",
     "Fraction",
+    "FrameDecl",
+    "ImportDecl",
+    "InitDecl",
+    "Module",
+    "PrimitiveDecl",
+    "SceneDecl",
+    "SetDecl",
+    "SetRef",
+    "SpecDecl",
+    "VarDecl",
 ]

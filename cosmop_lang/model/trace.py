@@ -25,7 +25,7 @@ class Trace:
     table: SymbolTable
 
     @classmethod
-    def from_model(cls, table: SymbolTable, bound: int, model: dict[str, Any]) -> "Trace":
+    def from_model(cls, table: SymbolTable, bound: int, model: dict[str, Any]) -> Trace:
         values: dict[Key, list[Any]] = {}
         for info in table.vars.values():
             members = table.enums[info.type[5:]].members if info.type.startswith("enum:") else None

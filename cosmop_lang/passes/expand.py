@@ -10,9 +10,10 @@ quantifiers and repeated definitions share their common parts.
 from __future__ import annotations
 
 import itertools
+from collections.abc import Callable
 from dataclasses import dataclass
 from fractions import Fraction
-from typing import Any, Callable
+from typing import Any
 
 from ..check import types as T
 from ..check.symbols import SymbolTable, VarInfo, resolve_set, suggest
@@ -146,7 +147,7 @@ class Expander:
                     f"`{name}({', '.join(d.params)})`", node.span)
             return self._inline(d, (), node.span)
         if name in t.scenes:
-            decl, scene = t.scenes[name]
+            _decl, scene = t.scenes[name]
             if scene is None:
                 raise UsageError(f"this spec uses the scene `{name}`: pass one with --scene FILE",
                                  node.span)
@@ -466,11 +467,10 @@ class Expander:
         ops: tuple[str, ...] = node.attr
         ups = {"<", "<="}
         downs = {">", ">="}
-        if len(ops) > 1:
-            if not (all(o in ups for o in ops) or all(o in downs for o in ops)):
-                raise TypeError_(
-                    f"a chain of relations must keep one direction (all `<`/`<=` or all `>`/`>=`), "
-                    f"not `{' '.join(ops)}`", node.span)
+        if len(ops) > 1 and not (all(o in ups for o in ops) or all(o in downs for o in ops)):
+            raise TypeError_(
+                f"a chain of relations must keep one direction (all `<`/`<=` or all `>`/`>=`), "
+                f"not `{' '.join(ops)}`", node.span)
         values = [self.expand(a, env) for a in node.args]
         parts = [
             self.compare(op, values[i], values[i + 1], node.args[i], node.args[i + 1], node.span)

@@ -49,7 +49,7 @@ def declare_actions(table: SymbolTable) -> None:
     table.vars[ACTION_VAR] = VarInfo(ACTION_VAR, f"enum:{ACTION_ENUM}", span)
 
 
-def expand_primitives(table: SymbolTable, expander: Expander) -> "list[Constraint]":
+def expand_primitives(table: SymbolTable, expander: Expander) -> list[Constraint]:
     """One constraint per primitive instance and per frame condition."""
     from ..compiler import Constraint
 

@@ -1,5 +1,5 @@
 """Scene descriptions M = <O, D, a, B, W> (paper §II-C): the data model and its file formats."""
 
-from .model import Agent, Door, MovingObstacle, Obstacle, Object, Robot, Scene, Workspace
+from .model import Agent, Door, MovingObstacle, Object, Obstacle, Robot, Scene, Workspace
 
-__all__ = ["Agent", "Door", "MovingObstacle", "Obstacle", "Object", "Robot", "Scene", "Workspace"]
+__all__ = ["Agent", "Door", "MovingObstacle", "Object", "Obstacle", "Robot", "Scene", "Workspace"]

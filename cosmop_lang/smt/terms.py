@@ -9,16 +9,16 @@ coefficients with gcd 1, constants folded, so `x + x <= 4` and `2*x <= 4` are th
 from __future__ import annotations
 
 import math
+from collections.abc import Iterable
 from fractions import Fraction
-from typing import Iterable, Union
 
-Number = Union[int, Fraction]
+Number = int | Fraction
 
 
 class Term:
     """An interned SMT term. `op` is one of: true false bvar not and or iff cmp avar aite."""
 
-    __slots__ = ("op", "args", "id", "sort")
+    __slots__ = ("args", "id", "op", "sort")
 
     def __init__(self, op: str, args: tuple, tid: int, sort: str) -> None:
         self.op = op

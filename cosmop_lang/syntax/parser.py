@@ -12,9 +12,7 @@ from ..resources import data_dir
 from ..source import Source
 
 KEYWORDS = frozenset(
-    "X wX Y Z F G O H U W R M S T not and or implies iff eventually always once historically "
-    "until since release true false last next prev wnext wprev min max abs ite forall exists in "
-    "var const set enum def spec bound bool int real import scene primitive frame init".split()
+    ["X", "wX", "Y", "Z", "F", "G", "O", "H", "U", "W", "R", "M", "S", "T", "not", "and", "or", "implies", "iff", "eventually", "always", "once", "historically", "until", "since", "release", "true", "false", "last", "next", "prev", "wnext", "wprev", "min", "max", "abs", "ite", "forall", "exists", "in", "var", "const", "set", "enum", "def", "spec", "bound", "bool", "int", "real", "import", "scene", "primitive", "frame", "init"]
 )
 
 _TERMINAL_WORDS = {
@@ -28,7 +26,7 @@ _TERMINAL_WORDS = {
 def grammar_parser() -> Lark:
     """The LALR parser for `grammar/cltl.lark`, built once per process."""
     text = (data_dir("grammar") / "cltl.lark").read_text(encoding="utf-8")
-    options = dict(parser="lalr", propagate_positions=True, maybe_placeholders=True)
+    options = {"parser": "lalr", "propagate_positions": True, "maybe_placeholders": True}
     try:
         # the LALR tables are cached in the temp folder (keyed by the grammar's hash): building
         # them takes longer than the whole compile of most specs

@@ -11,8 +11,9 @@ explicit stack, so depth is no limit.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from fractions import Fraction
-from typing import Any, Callable
+from typing import Any
 
 from ..check.symbols import SymbolTable
 from ..ir.nodes import Node, walk_postorder

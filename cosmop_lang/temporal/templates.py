@@ -42,7 +42,7 @@ def is_step_local(formula: Node) -> bool:
     return True
 
 
-def templates_of(builder: TermBuilder) -> "Templates":
+def templates_of(builder: TermBuilder) -> Templates:
     """The templates kept with a builder (one set per problem, shared across bounds)."""
     found = getattr(builder, "_templates", None)
     if found is None:
@@ -58,7 +58,7 @@ class Templates:
         self.builder = builder
         self._made: dict[int, tuple[str, list[tuple[str, tuple[str, ...], int]], Term | None]] = {}
 
-    def apply(self, lowering: "Lowering", formula: Node, k: int) -> Term:
+    def apply(self, lowering: Lowering, formula: Node, k: int) -> Term:
         """The formula at step k, as an application of its template."""
         made = self._made.get(id(formula))
         if made is None:
@@ -72,7 +72,7 @@ class Templates:
         args = tuple(symbol_name(var, index, k + offset) for var, index, offset in params)
         return self.builder.call(name, args)
 
-    def _define(self, lowering: "Lowering", formula: Node
+    def _define(self, lowering: Lowering, formula: Node
                 ) -> tuple[str, list[tuple[str, tuple[str, ...], int]], Term | None]:
         from .lower import Lowering
 
@@ -122,7 +122,7 @@ def _symbols(root: Term) -> dict[str, str]:
     return out
 
 
-def _split_base(lowering: "Lowering", base: str) -> tuple[str, tuple[str, ...]]:
+def _split_base(lowering: Lowering, base: str) -> tuple[str, tuple[str, ...]]:
     """`carried.b1` -> ('carried', ('b1',)), using the declared variables."""
     if base in lowering.table.vars:
         return base, ()
