@@ -19,7 +19,7 @@ from .deep import deep
 from .errors import UsageError
 from .model.trace import Trace
 from .smt.terms import SmtPrinter, TermBuilder
-from .temporal.lower import Lowering, symbol_name
+from .temporal.lower import Lowering
 
 
 class IncrementalEncoder:
@@ -35,16 +35,10 @@ class IncrementalEncoder:
         self._sent_preamble = 0
 
     def declarations_upto(self, K: int) -> list[tuple[str, str]]:
-        new = []
-        table = self.program.table
-        for info in table.vars.values():
-            sort = {"bool": "Bool", "int": "Int", "real": "Real"}.get(info.type, "Int")
-            for index in info.instances():
-                for k in range(K + 1):
-                    name = symbol_name(info.name, index, k)
-                    if name not in self._declared:
-                        self._declared.add(name)
-                        new.append((name, sort))
+        """The symbols of bound K not declared to the session yet."""
+        lowering = Lowering(self.program.table, self.program.types, K, self.builder)
+        new = [(n, sort) for n, sort in lowering.declarations() if n not in self._declared]
+        self._declared.update(n for n, _ in new)
         return new
 
     def add_bound(self, K: int) -> tuple[str, Lowering]:
