@@ -1,0 +1,124 @@
+"""How a Go To step is driven: the DWA, with a square approach for the gripper and a back-off.
+
+A unicycle with a square footprint cannot always turn on the spot: its corners sweep
+`rho - half` (83 mm for a 400 mm robot) beyond its sides. Two situations need care:
+
+* the goal is a grip pose right in front of an object: the robot drives (DWA) to a stage point
+  up to `STAGE_DISTANCE` short of it, turns to heading 0 there, then drives straight in;
+* the robot stands where it cannot turn (just after gripping, the object is right ahead) and
+  the goal is not straight ahead: it first backs off `BACKOFF` mm in a straight line.
+
+Each only when it is needed and its own pose has room to turn; otherwise plain DWA.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Protocol
+
+from .dwa import DWAConfig, GoToController
+from .geometry import square_boundary_distance, square_rects_min_distance
+from .line import LineController
+from .perception import Perception
+from .robot import Command, RobotState
+from .world import World
+
+#: a gripper approach starts this far short of the grip pose, straight behind it (mm) ...
+STAGE_DISTANCE = 300.0
+#: ... or, where there is no room to turn there, the first of these that has it
+STAGE_DISTANCES = (STAGE_DISTANCE, 220.0, 160.0, 120.0)
+#: how far the robot backs off when it can neither turn nor drive on (mm)
+BACKOFF = 150.0
+#: room to spare when deciding whether the robot can turn on the spot somewhere (mm)
+TURN_SPARE = 30.0
+
+
+class Controller(Protocol):
+    """What the supervisor drives: a command per cycle until `arrived`."""
+
+    arrived: bool
+
+    def command(self, s: RobotState, per: Perception) -> Command: ...
+
+
+class ChainedController:
+    """Controllers run one after the other; arrived when the last one is."""
+
+    def __init__(self, parts: list[Controller]) -> None:
+        self.parts = parts
+        self.arrived = False
+
+    def command(self, s: RobotState, per: Perception) -> Command:
+        while self.parts[0].arrived and len(self.parts) > 1:
+            self.parts.pop(0)
+        cmd = self.parts[0].command(s, per)
+        if len(self.parts) > 1 and self.parts[0].arrived:
+            self.parts.pop(0)
+        self.arrived = len(self.parts) == 1 and self.parts[0].arrived
+        return cmd
+
+
+def goto_controller(
+    world: World,
+    goal: tuple[float, float],
+    heading: float | None,
+    rho: float,
+    dwa: DWAConfig,
+) -> Controller:
+    """The controller (chain) that takes the robot from where it is to `goal`, then `heading`
+    (degrees, or None for any)."""
+    lim, half = world.limits, world.half
+    rad = None if heading is None else math.radians(heading)
+    stage = stage_point(world, goal, rho) if heading == 0.0 else None
+    parts: list[Controller] = []
+    backoff = backoff_line(world, stage or goal, rho)
+    if backoff is not None:
+        parts.append(backoff)
+    if stage is None:
+        parts.append(GoToController(goal, rad, lim, half, rho, dwa))
+    else:  # to the stage point, turn there, then straight in
+        parts.append(GoToController(stage, rad, lim, half, rho, dwa))
+        parts.append(LineController(stage, goal, lim, half, rho))
+    return parts[0] if len(parts) == 1 else ChainedController(parts)
+
+
+def stage_point(world: World, goal: tuple[float, float], rho: float) -> tuple[float, float] | None:
+    """Where a square approach (heading 0) to `goal` starts, or None when the robot can turn
+    at the goal itself, is already on the approach, or the stage point has no room to turn."""
+    r = world.robot
+    room = rho - world.half + TURN_SPARE
+    gx, gy = goal
+    if static_clearance(world, gx, gy) > room:
+        return None
+    behind, aside = gx - r.x, r.y - gy
+    heading_err = abs((math.degrees(r.theta) + 180.0) % 360.0 - 180.0)
+    if 0 <= behind <= STAGE_DISTANCE + 10 and abs(aside) <= 10 and heading_err <= 2:
+        return None
+    for back in STAGE_DISTANCES:  # the longest approach there is room for
+        if static_clearance(world, gx - back, gy) > room:
+            return (gx - back, gy)
+    return None
+
+
+def backoff_line(world: World, goal: tuple[float, float], rho: float) -> LineController | None:
+    """A straight reverse of `BACKOFF` mm when the robot can neither turn on the spot nor
+    drive straight at `goal`, and the pose behind it has room to turn; else None."""
+    r = world.robot
+    room = rho - world.half + TURN_SPARE
+    if static_clearance(world, r.x, r.y, r.theta) > room:
+        return None
+    bearing = math.atan2(goal[1] - r.y, goal[0] - r.x)
+    if abs((bearing - r.theta + math.pi) % (2 * math.pi) - math.pi) < math.radians(20):
+        return None
+    back = (r.x - BACKOFF * math.cos(r.theta), r.y - BACKOFF * math.sin(r.theta))
+    if static_clearance(world, back[0], back[1], r.theta) <= room:
+        return None
+    return LineController((r.x, r.y), back, world.limits, world.half, rho, reverse=True)
+
+
+def static_clearance(world: World, x: float, y: float, theta: float = 0.0) -> float:
+    """Footprint clearance at (x, y, theta) to walls, loose objects and the workspace edge."""
+    return min(
+        square_boundary_distance(x, y, theta, world.half, world.box),
+        square_rects_min_distance(x, y, theta, world.half, world.robot_rects()),
+    )
