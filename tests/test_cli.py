@@ -322,3 +322,17 @@ def test_an_unexpected_exception_exits_4_without_a_traceback(counter: Path, monk
     assert result.exit_code == 4
     assert result.stderr.startswith("internal error: RuntimeError: boom")
     assert "Traceback" not in result.stderr
+
+
+# ---- the default backend ----
+def test_the_default_backend_is_one_deterministic_solver() -> None:
+    from cosmop_lang.backends.registry import get_backend
+
+    backend = get_backend(default_backend())
+    assert backend.deterministic and backend.is_installed()
+    assert not default_backend().startswith("portfolio")
+
+
+def test_the_default_backend_gives_the_same_trace_every_time(every_type: Path) -> None:
+    runs = [solve_json(every_type)[1]["trace"] for _ in range(3)]
+    assert runs[0] == runs[1] == runs[2]

@@ -368,3 +368,10 @@ def test_exact_rationals_survive_the_trace() -> None:
     outcome = solve(load_program(DECLS + "spec 3 * r == 1 & X(r == 2 * prev(r))"), 1)
     assert outcome.trace is not None
     assert outcome.trace.values[("r", ())] == [Fraction(1, 3), Fraction(2, 3)]
+
+
+def test_a_variable_with_two_indexes_is_a_nested_object() -> None:
+    text = ("set Rows = {a1, a2}\nset Cols = {x1}\nvar v[Rows, Cols]: int\n"
+            "spec v[a1, x1] == 1 & v[a2, x1] == 2")
+    (state,) = trace(text, 0)
+    assert state["v"] == {"a1": {"x1": 1}, "a2": {"x1": 2}}
