@@ -53,7 +53,7 @@ def test_json_has_the_row_sat_with_positive_numbers(smallest: tuple[dict, Path])
     assert row["paper_ms"] == 30.2
     [run] = row["runs"]
     assert run["status"] == "sat" and run["bound"] == 14 and run["returncode"] == 0
-    for key in ("wall_s", "compile_s", "solve_s", "certify_s", "maxrss_mb"):
+    for key in ("wall_s", "cpu_s", "compile_s", "solve_s", "certify_s", "maxrss_mb"):
         assert run[key] > 0, key
         assert row["stats"][key]["median"] == run[key]
     # the parts are the child's own timings, inside the wall time of the whole process

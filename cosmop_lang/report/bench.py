@@ -13,6 +13,8 @@ Measured per run:
 * `compile_s`, `solve_s`, `certify_s`: the child's own `"timings"` (its JSON); `parse_s` too
   if the CLI reports it (today `compile_s` starts after the spec and scene are loaded);
 * `other_s`: `wall_s` minus those, i.e. start-up, imports, parsing, plan extraction, output;
+* `cpu_s`: the child's user + system CPU time (same `rusage`), steadier than wall time on a
+  loaded machine;
 * `maxrss_mb`: the child's peak resident set size, from `os.wait4` on that child's pid (the
   kernel's per-child `rusage`, not a `RUSAGE_CHILDREN` delta).
 
@@ -151,6 +153,7 @@ class ChildRun:
     returncode: int
     wall_s: float
     maxrss_kb: int
+    cpu_s: float  # user + system CPU time of the child (and the descendants it waited for)
     stdout: str
     stderr: str
     timed_out: bool = False
@@ -200,7 +203,8 @@ def run_child(argv: list[str], cwd: Path, timeout: float = CHILD_TIMEOUT_S,
             maxrss //= 1024
         out.seek(0)
         err.seek(0)
-        return ChildRun(argv, code, wall, maxrss, out.read().decode("utf-8", "replace"),
+        cpu = float(usage.ru_utime + usage.ru_stime)
+        return ChildRun(argv, code, wall, maxrss, cpu, out.read().decode("utf-8", "replace"),
                         err.read().decode("utf-8", "replace"), killed.is_set())
 
 
@@ -227,6 +231,7 @@ def measure_solve(task: Path, scene: Path, backend: str, bound: str | None = Non
     run: dict[str, Any] = {
         "returncode": child.returncode,
         "wall_s": child.wall_s,
+        "cpu_s": child.cpu_s,
         "maxrss_mb": child.maxrss_kb / 1024.0,
     }
     if child.timed_out:
@@ -257,7 +262,7 @@ def measure_solve(task: Path, scene: Path, backend: str, bound: str | None = Non
 # Statistics over N runs
 # ---------------------------------------------------------------------------------------------
 
-STAT_KEYS = ("wall_s", "parse_s", "compile_s", "solve_s", "certify_s", "other_s", "maxrss_mb")
+STAT_KEYS = ("wall_s", "cpu_s", "parse_s", "compile_s", "solve_s", "certify_s", "other_s", "maxrss_mb")
 
 
 def summarize(runs: list[dict[str, Any]]) -> dict[str, dict[str, float]]:
@@ -520,7 +525,8 @@ def markdown(doc: dict[str, Any]) -> str:
     dirty = " (with uncommitted changes)" if git.get("dirty") else ""
     legend = (
         "- times in ms: median (min–max) over the runs; end-to-end is the wall time of the "
-        "whole `cosmopc solve` process; memory is the child's peak RSS in MB, median (≤ max); "
+        "whole `cosmopc solve` process; CPU its user + system time (median); memory is the "
+        "child's peak RSS in MB, median (≤ max); "
         "paper: avg ± std as printed (35 runs, i7, 2016; the std has no unit in the paper); "
         "speed-up: the paper's time ÷ our end-to-end median (> 1: faster than the paper)"
     )
@@ -540,6 +546,7 @@ def markdown(doc: dict[str, Any]) -> str:
     ]
     has_parse = any("parse_s" in e.get("stats", {}) for e in doc.get("rows", []))
     has_auto = any("auto" in e for e in doc.get("rows", []))
+    has_cpu = any("cpu_s" in e.get("stats", {}) for e in doc.get("rows", []))
     for table in ALL_TABLES:
         entries = [e for e in doc.get("rows", []) if e["table"] == table]
         if not entries:
@@ -548,7 +555,10 @@ def markdown(doc: dict[str, Any]) -> str:
         head = ["env (m)", "rooms", "K", "paper (ms)", "backend", "status"]
         if has_parse:
             head.append("parse")
-        head += ["compile", "solve", "certify", "other", "end-to-end", "peak MB", "speed-up"]
+        head += ["compile", "solve", "certify", "other", "end-to-end"]
+        if has_cpu:
+            head.append("CPU")
+        head += ["peak MB", "speed-up"]
         if has_auto:
             head += ["auto K", "auto end-to-end"]
         lines.append("| " + " | ".join(head) + " |")
@@ -562,14 +572,22 @@ def markdown(doc: dict[str, Any]) -> str:
                 cells.append(_ms(s.get("parse_s"), spread=False))
             cells += [_ms(s.get("compile_s"), spread=False), _ms(s.get("solve_s")),
                       _ms(s.get("certify_s"), spread=False), _ms(s.get("other_s"), spread=False),
-                      _ms(s.get("wall_s")), _mb(s.get("maxrss_mb"))]
+                      _ms(s.get("wall_s"))]
+            if has_cpu:
+                cells.append(_ms(s.get("cpu_s"), spread=False))
+            cells.append(_mb(s.get("maxrss_mb")))
             sp = e.get("speedup_vs_paper")
             cells.append(f"{sp:.2g}" if sp else "-")
             if has_auto:
                 a = e.get("auto")
-                if a:
+                if a and a.get("status") == "sat":
                     mark = "" if a.get("below_all_unsat") else " (!)"
                     cells += [f"{a.get('bound')}{mark}", _ms(a.get("stats", {}).get("wall_s"))]
+                elif a and a.get("status") == "timeout":
+                    limit = a.get("stats", {}).get("wall_s", {}).get("max", 0)
+                    cells += ["timeout", f"> {limit:.0f} s"]
+                elif a:
+                    cells += [str(a.get("status")), "-"]
                 else:
                     cells += ["-", "-"]
             lines.append("| " + " | ".join(cells) + " |")
