@@ -332,9 +332,6 @@ def test_a_division_by_a_shifted_zero_is_an_error_whatever_the_bound(
     assert_error_at(result, path, 2, 10, "division by zero")
 
 
-@pytest.mark.xfail(strict=True, reason="compiler bug: a wrong argument to a definition is "
-                   "reported inside the definition's body and named by the parameter (`j`), "
-                   "not at the call that passed it (`c`)")
 def test_a_bad_definition_argument_is_reported_at_the_call(tmp_path: Path) -> None:
     text = "set Objs = {a}\nvar v[Objs]: bool\nvar c: int\ndef f(j) := v[j]\nspec f(c)"
     result, path = located(text, tmp_path)

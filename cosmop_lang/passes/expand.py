@@ -58,6 +58,8 @@ class Expander:
         self._const_values: dict[str, Node] = {}
         self._const_busy: set[str] = set()
         self._def_stack: list[str] = []
+        #: per definition being inlined: parameter -> the argument at the call (for messages)
+        self._call_args: list[dict[str, Node]] = []
         #: conjunctions made by `forall`: id -> [(label "o = o1", instance body)], for --explain
         self.quantified: dict[int, list[tuple[str, Node]]] = {}
 
@@ -190,16 +192,27 @@ class Expander:
         self._const_values[name] = value
         return self.num(value.attr, span) if value.op == "num" else value
 
-    def _inline(self, d: P.DefDecl, args: tuple[Value, ...], span: Span | None) -> Value:
+    def _inline(self, d: P.DefDecl, args: tuple[Value, ...], span: Span | None,
+                arg_nodes: tuple[Node, ...] = ()) -> Value:
         if d.name in self._def_stack:
             cycle = " -> ".join(self._def_stack[self._def_stack.index(d.name):] + [d.name])
             raise NameError_(f"recursive definition: {cycle}", d.span)
         self._def_stack.append(d.name)
+        self._call_args.append(dict(zip(d.params or (), arg_nodes)))
         try:
             env = dict(zip(d.params or (), args))
             return self.expand(d.body, env)
         finally:
             self._def_stack.pop()
+            self._call_args.pop()
+
+    def origin(self, node: Node) -> Node:
+        """Where a parameter's value came from: the argument at the (outermost) call."""
+        depth = len(self._call_args)
+        while node.op == "name" and depth > 0 and node.attr in self._call_args[depth - 1]:
+            node = self._call_args[depth - 1][node.attr]
+            depth -= 1
+        return node
 
     def _call(self, node: Node, env: dict[str, Value]) -> Value:
         name: str = node.attr
@@ -217,7 +230,7 @@ class Expander:
                 f"definition `{name}` takes {want} argument(s), but {len(node.args)} were given",
                 node.span)
         args = tuple(self.expand(a, env) for a in node.args)
-        return self._inline(d, args, node.span)
+        return self._inline(d, args, node.span, node.args)
 
     def _builtin(self, node: Node, env: dict[str, Value]) -> Node:
         name: str = node.attr
@@ -306,13 +319,16 @@ class Expander:
         keys: list[str] = []
         for sub, elems, set_name in zip(idx, info.index_sets, info.index_set_names):
             value = self.expand(sub, env)
+            where = self.origin(sub)
             if not isinstance(value, Elem):
                 raise TypeError_(
                     f"an index of `{info.name}` must be an element of {set_name}, not "
-                    f"{T.text_of(sub.span)}", sub.span)
+                    f"{T.text_of(where.span)}", [where.span, sub.span] if where is not sub
+                    else sub.span)
             if value.name not in elems:
                 raise TypeError_(
-                    f"index `{value.name}` is outside the set {set_name} of `{info.name}`", sub.span)
+                    f"index `{value.name}` is outside the set {set_name} of `{info.name}`",
+                    [where.span, sub.span] if where is not sub else sub.span)
             keys.append(value.name)
         return self.var_node(info, tuple(keys), node.span)
 
