@@ -7,6 +7,8 @@ from __future__ import annotations
 
 import json
 import math
+import os
+from concurrent.futures import ProcessPoolExecutor
 
 import pytest
 
@@ -56,8 +58,17 @@ def test_the_log_is_json_with_every_cycle(alone):
     assert len(data["log"]) == len(alone.log) >= alone.sim_time / 0.1 - 1
 
 
+def _run(humans: int, seed: int):
+    result = run_plan(SCENE, STEPS, humans=humans, seed=seed, replan=retry_replanner)
+    result.log = []  # the per-cycle log stays in the worker: only the verdicts are needed
+    return result
+
+
 def _runs(humans: int, seeds: range):
-    return [run_plan(SCENE, STEPS, humans=humans, seed=s, replan=retry_replanner) for s in seeds]
+    """One run per seed, on up to two cores."""
+    workers = min(2, os.cpu_count() or 1)
+    with ProcessPoolExecutor(max_workers=workers) as pool:
+        return list(pool.map(_run, [humans] * len(seeds), seeds))
 
 
 def _check_campaign(results, min_rate: float) -> None:

@@ -19,7 +19,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .geometry import squares_boundary_distance, squares_rects_distance
+from .geometry import points_rects_distance, squares_boundary_distance, squares_rects_distance
 from .perception import Perception
 from .robot import Command, RobotLimits, RobotState, brake_command
 from .safety import admissible_arcs, slow_to_admissible
@@ -190,14 +190,15 @@ class GoToController:
         bearing = np.arctan2(gy - ys[:, -1], gx - xs[:, -1])
         heading = 1.0 - np.abs(_wrap_arr(bearing - th[:, -1])) / math.pi
         progress = (dist - d_goal.min(axis=1)) / (lim.v_max * cfg.horizon)
-        clear = self._static_clearance(per, xs, ys, th)
+        clear, away = self._static_clearance(per, xs, ys, th)
         if len(per.people):
-            clear = np.minimum(clear, self._people_clearance(per, xs, ys, th, tau))
+            people = self._people_clearance(per, xs, ys, th, tau)
+            clear, away = np.minimum(clear, people), np.minimum(away, people)
         near = min(1.0, dist / 300.0)  # at the waypoint itself, closeness is wanted
         score = (
             cfg.w_heading * min(1.0, dist / 500.0) * heading
             + cfg.w_progress * progress
-            + cfg.w_clearance * near * (1.0 - np.exp(-np.maximum(clear, 0.0) / cfg.clearance_scale))
+            + cfg.w_clearance * near * (1.0 - np.exp(-np.maximum(away, 0.0) / cfg.clearance_scale))
             + cfg.w_speed * v1 / lim.v_max
         )
         # an arc that ends touching something is a bad idea, unless it ends on the waypoint,
@@ -207,15 +208,19 @@ class GoToController:
 
     def _static_clearance(
         self, per: Perception, xs: np.ndarray, ys: np.ndarray, th: np.ndarray
-    ) -> np.ndarray:
-        """Exact footprint clearance to static obstacles where each rolled-out arc ends."""
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Exact footprint clearance to static obstacles where each rolled-out arc ends: to
+        all of them, and to those not right at the waypoint (which the robot must approach)."""
         px, py, pt = xs[:, -1], ys[:, -1], th[:, -1]
         clear = squares_boundary_distance(px, py, pt, self.half, per.box)
-        if len(per.rects):
-            clear = np.minimum(
-                clear, squares_rects_distance(px, py, pt, self.half, per.rects).min(axis=1)
-            )
-        return clear
+        if not len(per.rects):
+            return clear, clear
+        d = squares_rects_distance(px, py, pt, self.half, per.rects)
+        at_goal = points_rects_distance(np.array([self.goal]), per.rects)[0] < (
+            self.rho + self.cfg.goal_zone
+        )
+        away = np.minimum(clear, d[:, ~at_goal].min(axis=1)) if (~at_goal).any() else clear
+        return np.minimum(clear, d.min(axis=1)), away
 
     def _people_clearance(
         self, per: Perception, xs: np.ndarray, ys: np.ndarray, th: np.ndarray, tau: np.ndarray

@@ -3,7 +3,8 @@
 The gripper works `grip_gap` mm in front of the robot's front face: it picks up an object whose
 centre is there (the global layer's b.x - (b.l + a.l)/2 pose, less the gap that the preceding
 Go To leaves so that the robot never has to touch the object), lifts it on board, where it
-rides at the robot's centre inside the footprint, and sets it down there again on Leave.
+rides at the robot's centre inside the footprint, and sets it down there again on Leave (at
+the plan's position for it, if that is within the gripper's reach of where it holds it).
 """
 
 from __future__ import annotations
@@ -38,14 +39,23 @@ def pick_up(world: World, name: str, pos_tol: float, heading_tol: float) -> str 
     return None
 
 
-def leave(world: World, name: str) -> str | None:
+def leave(
+    world: World, name: str, planned: tuple[float, float] | None = None, reach: float = 0.0
+) -> str | None:
     """Set `name` down in front of the robot; None on success, else why not (try again later
-    if a person stands there)."""
+    if a person stands there).
+
+    The gripper sets it down at `planned` (the plan's position for it) when that is within
+    `reach` mm of where it holds it: the small offsets of the robot's stop would otherwise add
+    up, and the plan packs objects and later poses against each other to the millimetre.
+    """
     o = world.objects[name]
     if not o.carried:
         return f"the robot does not carry {name}"
     side = world.object_sides[name]
     x, y = grip_point(world, side)
+    if planned is not None and math.hypot(planned[0] - x, planned[1] - y) <= reach:
+        x, y = planned
     h = side / 2
     others = [rect for n, rect in world.robot_obstacles() if n != name]
     # touching a wall or another object is fine (the planner allows it), overlapping is not

@@ -10,6 +10,7 @@ on with them. Every cycle is checked by the monitor and logged.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
@@ -18,6 +19,7 @@ from typing import Any
 from ..errors import PlanError
 from .approach import Controller, goto_controller
 from .dwa import DWAConfig
+from .feasibility import flush_legs
 from .geometry import rects_array, square_discs_distance, square_rects_distance
 from .gripper import leave, pick_up
 from .line import LineController
@@ -52,6 +54,7 @@ class SupervisorConfig:
     substeps: int = 2  #: physics (and monitor) sub-steps per control cycle
     timeout_base: float = 60.0  #: every motion step may take this long, s ...
     timeout_factor: float = 8.0  #: ... plus this many times its length at v_max
+    place_reach: float = 25.0  #: Leave sets an object down at its planned spot this close, mm
     event_timeout: float = 20.0  #: a PickUp/Leave may wait this long (for a person to move), s
     block_time: float = 5.0  #: a person on the waypoint this long blocks the step, s
     settle_time: float = 2.0  #: stopped within tolerance this long counts as arrived, s
@@ -97,6 +100,8 @@ class Supervisor:
             nxt = self.queue[i + 1] if i + 1 < len(self.queue) else None
             self.step_number = step.step
             record = self._execute(step, nxt)
+            if record.status != "done" and step.primitive == "GoTo":
+                record = self._explain(record, step, start_pose)
             self.records.append(record)
             if record.status == "done":
                 done, i, start_pose = done + 1, i + 1, step.pose
@@ -124,6 +129,20 @@ class Supervisor:
             V=w.crowd.max_speed,
             message=message if i < len(self.queue) else "all steps done",
         )
+
+    def _explain(
+        self, record: StepRecord, step: PlanStep, start: tuple[float, float, float]
+    ) -> StepRecord:
+        """Say so when a failed Go To leg runs flush along an object (see `feasibility`)."""
+        objects = {k: ObjectState(o.x, o.y, o.carried) for k, o in self.world.objects.items()}
+        flush = flush_legs(self.world.scene, [step], start, objects)
+        if not flush:
+            return record
+        hint = (
+            f"; the leg runs flush along {flush[0].obstacle} for {flush[0].length:.0f} mm, and "
+            "passive safety allows no motion while touching: plan it with some clearance"
+        )
+        return dataclasses.replace(record, reason=record.reason + hint)
 
     def _replan(
         self, record: StepRecord, remaining: list[PlanStep], start_pose: tuple[float, float, float]
@@ -303,7 +322,8 @@ class Supervisor:
                 why = pick_up(w, name, cfg.pos_tol, cfg.heading_tol)
                 transient = False
             else:
-                why = leave(w, name)
+                planned = step.objects[name]
+                why = leave(w, name, (planned.x, planned.y), cfg.place_reach)
                 transient = why is not None and why.startswith("a person")
             # the event takes one (stopped) cycle, then the next step starts
             self._cycle(brake_command(w.robot, w.limits))
