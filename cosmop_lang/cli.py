@@ -319,6 +319,51 @@ def bench(
     guarded(body)
 
 
+@app.command()
+def run(
+    spec: Path = SpecArg,
+    scene: Path = typer.Option(..., "--scene", help="scene file (TOML or JSON)"),
+    plan: Path | None = typer.Option(None, "--plan", help="run this plan instead of solving"),
+    humans: int = typer.Option(0, "--humans", min=0, help="people walking around (generated)"),
+    seed: int = typer.Option(0, "--seed", help="seed of the people and their moves"),
+    log: Path | None = typer.Option(None, "--log", help="write the cycle-by-cycle log (JSON)"),
+    plot: Path | None = typer.Option(None, "--plot", help="draw the run (.png or .svg)"),
+    animate: Path | None = typer.Option(None, "--animate", help="write a GIF of the run"),
+    limit: list[str] | None = typer.Option(None, "--limit", help="robot limit NAME=VALUE"),
+    bound: str | None = BoundOpt,
+    backend: str | None = typer.Option(None, "--backend", "-b"),
+    timeout: float | None = typer.Option(None, "--timeout", help="seconds per solver call"),
+    const: list[str] | None = ConstOpt,
+    no_replan: bool = typer.Option(False, "--no-replan", help="stop at the first failed step"),
+) -> None:
+    """Solve (or load) a plan and execute it with the local controllers among people."""
+
+    def body() -> int:
+
+        from .run import RUN_CONSTS, run_command
+        from .runtime import parse_limit_args
+        from .scene.load import load_scene
+
+        k = _parse_bound(bound)
+        if k == "auto":
+            raise UsageError("run takes a number for --bound (or the spec's bound)")
+        scene_obj = load_scene(scene)
+        program = _load(spec, scene, const)  # checks the spec and the overrides
+        consts = dict(program.expander.overrides)
+        for name, value in RUN_CONSTS.items():
+            if name in program.table.consts and name not in consts:
+                consts[name] = value
+        code, summary = run_command(
+            spec, scene_obj, plan_path=plan, consts=consts, bound=k,  # type: ignore[arg-type]
+            backend=backend, timeout=timeout, humans=humans, seed=seed,
+            limits=parse_limit_args(limit or []), log_path=log, plot_path=plot,
+            animate_path=animate, replan=not no_replan)
+        print(summary)
+        return code
+
+    guarded(body)
+
+
 class ExampleName(str, Enum):
     cleanup = "cleanup"
     rooms = "rooms"

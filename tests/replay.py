@@ -152,9 +152,12 @@ def _box_clear(lo_x: Fraction, hi_x: Fraction, lo_y: Fraction, hi_y: Fraction,
 
 
 class _Checker:
-    def __init__(self, scene: Scene, clearance: Fraction) -> None:
+    def __init__(self, scene: Scene, clearance: Fraction,
+                 grip_gap: Fraction | None = None) -> None:
         self.scene = scene
         self.clearance = clearance
+        #: the library's default: the gap at PickUp and Leave equals the clearance
+        self.grip_gap = clearance if grip_gap is None else grip_gap
         self.half = scene.agent.l / 2
         self.doors = {d.name: d for d in scene.doors}
         self.objects = {b.name: b for b in scene.objects}
@@ -229,7 +232,7 @@ class _Checker:
         for name, b in s.objects.items():
             if b.carried:
                 continue
-            r = self.reach(name)
+            r = self.reach(name) + self.clearance
             if not _box_clear(lo_x, hi_x, lo_y, hi_y, b.x, b.x, b.y, b.y, r):
                 self.bad(k, "GoTo.object",
                          f"move {_fmt((s.x, s.y))} -> {_fmt((t.x, t.y))} comes within {r} "
@@ -261,9 +264,10 @@ class _Checker:
         b = s.objects[obj]
         if s.heading != 0:
             self.bad(k, "PickUp.heading", f"heading {s.heading}, not 0")
-        if s.y != b.y or s.x != b.x - self.reach(obj):
+        stand = self.reach(obj) + self.grip_gap
+        if s.y != b.y or s.x != b.x - stand:
             self.bad(k, "PickUp.pose",
-                     f"robot at ({s.x}, {s.y}), must be at ({b.x - self.reach(obj)}, {b.y}) "
+                     f"robot at ({s.x}, {s.y}), must be at ({b.x - stand}, {b.y}) "
                      f"for {obj} at ({b.x}, {b.y})")
 
     def leave(self, k: int, s: State, t: State, obj: str) -> None:
@@ -275,7 +279,7 @@ class _Checker:
         if s.heading != 0:
             self.bad(k, "Leave.heading", f"heading {s.heading}, not 0")
         b = t.objects[obj]
-        want = (s.x + self.reach(obj), s.y)
+        want = (s.x + self.reach(obj) + self.grip_gap, s.y)
         if (b.x, b.y) != want:
             self.bad(k, "Leave.place", f"{obj} put at ({b.x}, {b.y}), must be at {_fmt(want)}")
         size = self.objects[obj].l

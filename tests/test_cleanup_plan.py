@@ -129,7 +129,9 @@ def test_the_checker_is_independent_of_the_compiler():
 def test_the_checker_accepts_a_short_valid_plan(scene):
     plan = build(scene, SHORT)
     assert check_plan(scene, None, plan) == []
-    assert check_plan(scene, initial_from_scene(scene), plan, clearance=50) == []
+    # with a 50 mm clearance the same plan comes too close to b1 and grips it without the gap
+    strict = {v.rule for v in check_plan(scene, initial_from_scene(scene), plan, clearance=50)}
+    assert {"GoTo.object", "PickUp.pose"} <= strict
     assert replay_states(initial_from_scene(scene), plan)[-1].objects["b1"].x == -749
 
 

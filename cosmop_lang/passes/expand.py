@@ -289,7 +289,9 @@ class Expander:
             raise NameError_(
                 f"`{path}` has no field `{fname}`; its fields are {', '.join(fields)}", span)
         value = getattr(obj, fname)
-        if isinstance(value, (int, Fraction)) and not isinstance(value, bool):
+        if isinstance(value, bool):
+            return self.boolean(value, span)
+        if isinstance(value, (int, Fraction)):
             return self.num(Fraction(value), span)
         if isinstance(value, float):
             return self.num(Fraction(str(value)), span)

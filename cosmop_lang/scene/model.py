@@ -62,11 +62,13 @@ class Door:
 
 @dataclass(frozen=True)
 class Object:
-    """A movable object: a square of side l, initially centred at `at`."""
+    """A movable object: a square of side l, initially centred at `at` (and carried, when the
+    runtime replans while the robot holds it)."""
 
     name: str
     l: Fraction
     at: tuple[Fraction, Fraction]
+    carried: bool = False
 
 
 @dataclass(frozen=True)
