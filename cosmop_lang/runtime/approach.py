@@ -20,7 +20,7 @@ from .dwa import DWAConfig, GoToController
 from .geometry import square_boundary_distance, square_rects_min_distance
 from .line import LineController
 from .perception import Perception
-from .robot import Command, RobotState
+from .robot import Command, RobotState, angle_between, wrap_angle
 from .world import World
 
 #: a gripper approach starts this far short of the grip pose, straight behind it (mm) ...
@@ -91,7 +91,7 @@ def stage_point(world: World, goal: tuple[float, float], rho: float) -> tuple[fl
     if static_clearance(world, gx, gy) > room:
         return None
     behind, aside = gx - r.x, r.y - gy
-    heading_err = abs((math.degrees(r.theta) + 180.0) % 360.0 - 180.0)
+    heading_err = angle_between(math.degrees(r.theta), 0.0)
     if 0 <= behind <= STAGE_DISTANCE + 10 and abs(aside) <= 10 and heading_err <= 2:
         return None
     for back in STAGE_DISTANCES:  # the longest approach there is room for
@@ -108,7 +108,7 @@ def backoff_line(world: World, goal: tuple[float, float], rho: float) -> LineCon
     if static_clearance(world, r.x, r.y, r.theta) > room:
         return None
     bearing = math.atan2(goal[1] - r.y, goal[0] - r.x)
-    if abs((bearing - r.theta + math.pi) % (2 * math.pi) - math.pi) < math.radians(20):
+    if abs(wrap_angle(bearing - r.theta)) < math.radians(20):
         return None
     back = (r.x - BACKOFF * math.cos(r.theta), r.y - BACKOFF * math.sin(r.theta))
     if static_clearance(world, back[0], back[1], r.theta) <= room:

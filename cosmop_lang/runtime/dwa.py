@@ -21,7 +21,7 @@ import numpy as np
 
 from .geometry import points_rects_distance, squares_boundary_distance, squares_rects_distance
 from .perception import Perception
-from .robot import Command, RobotLimits, RobotState, brake_command
+from .robot import Command, RobotLimits, RobotState, brake_command, turn_window, wrap_angle
 from .safety import admissible_arcs, slow_to_admissible
 
 
@@ -79,7 +79,7 @@ class GoToController:
     # -- final turn on the spot ---------------------------------------------------------------
     def _turn(self, s: RobotState, per: Perception) -> Command:
         lim = self.limits
-        err = 0.0 if self.heading is None else _wrap(self.heading - s.theta)
+        err = 0.0 if self.heading is None else wrap_angle(self.heading - s.theta)
         if abs(err) <= self.cfg.heading_tol:
             if s.stopped:
                 self.arrived = True
@@ -88,7 +88,7 @@ class GoToController:
             min(lim.omega_max_rad, math.sqrt(lim.alpha_rad * abs(err)), 3.0 * abs(err)), err
         )
         v1 = brake_command(s, lim).v
-        w_lo, w_hi = self._w_window(s)
+        w_lo, w_hi = turn_window(s, self.limits)
         w1 = np.unique(
             np.append(np.linspace(w_lo, w_hi, self.cfg.n_w), np.clip(w_want, w_lo, w_hi))
         )
@@ -122,7 +122,7 @@ class GoToController:
         lim, cfg = self.limits, self.cfg
         v_cap = math.sqrt(2 * cfg.approach_decel * lim.brake * max(dist - cfg.pos_tol / 2, 0.0))
         v_lo, v_hi = self._v_window(s, min(lim.v_max, v_cap))
-        w_lo, w_hi = self._w_window(s)
+        w_lo, w_hi = turn_window(s, self.limits)
         v_ideal, w_ideal = self._pose_control(s, dist, v_cap)
         vs = np.linspace(v_lo, v_hi, cfg.n_v)
         ws = np.linspace(w_lo, w_hi, cfg.n_w)
@@ -156,14 +156,9 @@ class GoToController:
             lo, hi = -min(lim.v_back, dv_up), min(v_cap, dv_up)
         return lo, max(lo, hi)
 
-    def _w_window(self, s: RobotState) -> tuple[float, float]:
-        lim = self.limits
-        dw = lim.alpha_rad * lim.cycle
-        return max(-lim.omega_max_rad, s.omega - dw), min(lim.omega_max_rad, s.omega + dw)
-
     def _pose_control(self, s: RobotState, dist: float, v_cap: float) -> tuple[float, float]:
         """A plain go-to-point law, added to the samples so the DWA can pick it exactly."""
-        err = _wrap(math.atan2(self.goal[1] - s.y, self.goal[0] - s.x) - s.theta)
+        err = wrap_angle(math.atan2(self.goal[1] - s.y, self.goal[0] - s.x) - s.theta)
         w = float(np.clip(2.0 * err, -self.limits.omega_max_rad, self.limits.omega_max_rad))
         if abs(err) > 0.6:
             return 0.0, w
@@ -233,10 +228,6 @@ class GoToController:
         ax = np.maximum(np.abs(c * dx + s * dy) - self.half, 0.0)
         ay = np.maximum(np.abs(c * dy - s * dx) - self.half, 0.0)
         return (np.sqrt(ax * ax + ay * ay) - per.radii).min(axis=(1, 2))
-
-
-def _wrap(a: float) -> float:
-    return (a + math.pi) % (2 * math.pi) - math.pi
 
 
 def _wrap_arr(a: np.ndarray) -> np.ndarray:

@@ -12,6 +12,7 @@ from __future__ import annotations
 import math
 
 from .geometry import rects_array, square_discs_distance, square_rects_distance
+from .robot import angle_between
 from .world import World
 
 
@@ -27,7 +28,7 @@ def pick_up(world: World, name: str, pos_tol: float, heading_tol: float) -> str 
     r = world.robot
     if any(o.carried for o in world.objects.values()):
         return "the robot already carries an object"
-    heading = _angle_from_zero(math.degrees(r.theta))
+    heading = angle_between(math.degrees(r.theta), 0.0)
     if heading > heading_tol:
         return f"heading {heading:.1f} deg off 0"
     o = world.objects[name]
@@ -67,7 +68,3 @@ def leave(
         return f"a person stands where {name} goes"
     o.carried, o.x, o.y = False, x, y
     return None
-
-
-def _angle_from_zero(deg: float) -> float:
-    return abs((deg + 180.0) % 360.0 - 180.0)

@@ -12,7 +12,7 @@ import math
 import numpy as np
 
 from .perception import Perception
-from .robot import Command, RobotLimits, RobotState, brake_command
+from .robot import Command, RobotLimits, RobotState, brake_command, turn_window, wrap_angle
 from .safety import admissible_arcs, slow_to_admissible
 
 #: speed fractions tried, fastest first, before braking
@@ -53,7 +53,7 @@ class LineController:
         lateral = -(s.x - self.start[0]) * uy + (s.y - self.start[1]) * ux
         track = self.psi - math.atan2(lateral, LOOKAHEAD)
         facing = track + math.pi if self.reverse else track
-        err = _wrap(facing - s.theta)
+        err = wrap_angle(facing - s.theta)
         eps = lim.cycle
         top = lim.v_back if self.reverse else lim.v_max
         speed = min(top, math.sqrt(lim.brake * max(rem - self.pos_tol / 2, 0.0)))
@@ -63,9 +63,7 @@ class LineController:
             return brake_command(s, lim)
         lo = max(0.0, cur - lim.brake * eps)
         hi = max(lo, min(top, cur + lim.accel * eps))
-        w_step = lim.alpha_rad * eps
-        w_lo = max(-lim.omega_max_rad, s.omega - w_step)
-        w_hi = min(lim.omega_max_rad, s.omega + w_step)
+        w_lo, w_hi = turn_window(s, lim)
         w_goal = float(np.clip(2.0 * err, w_lo, w_hi))
         v1 = sign * np.clip(np.array(SPEED_SCALES) * min(speed, hi), lo, hi)
         w1 = np.full_like(v1, w_goal)
@@ -77,7 +75,3 @@ class LineController:
             return brake_command(s, lim)
         i = int(np.argmax(ok))
         return Command(float(v1[i]), float(w1[i]))
-
-
-def _wrap(a: float) -> float:
-    return (a + math.pi) % (2 * math.pi) - math.pi

@@ -20,6 +20,7 @@ from typing import Any
 
 from ..errors import FileError, PlanError
 from ..scene.model import Scene
+from .robot import angle_between
 from .world import ObjectState
 
 PLAN_FORMAT = "cosmop-plan/1"
@@ -279,10 +280,6 @@ def _inside(pose: tuple[float, float, float], scene: Scene, where: str, path: st
         )
 
 
-def _angle_diff(a: float, b: float) -> float:
-    return abs((a - b + 180.0) % 360.0 - 180.0)
-
-
 def _check_push(
     door: Any,
     start: tuple[float, float, float],
@@ -296,7 +293,7 @@ def _check_push(
     for a, b in ((q1, q2), (q2, q1)):
         if (
             math.hypot(start[0] - a[0], start[1] - a[1]) <= tol
-            and _angle_diff(start[2], a[2]) <= tol
+            and angle_between(start[2], a[2]) <= tol
         ):
             if math.hypot(end[0] - b[0], end[1] - b[1]) > tol:
                 raise PlanError(
@@ -326,14 +323,14 @@ def _check_grip(
 ) -> None:
     pose = step.pose
     if math.hypot(pose[0] - prev_pose[0], pose[1] - prev_pose[1]) > tol or (
-        _angle_diff(pose[2], prev_pose[2]) > tol
+        angle_between(pose[2], prev_pose[2]) > tol
     ):
         raise PlanError(
             f"{where}: field 'pose': the robot does not move during {step.primitive}, but the pose "
             f"changes from {_fmt(prev_pose)} to {_fmt(pose)}",
             path=path,
         )
-    if _angle_diff(pose[2], 0.0) > tol:
+    if angle_between(pose[2], 0.0) > tol:
         raise PlanError(
             f"{where}: field 'pose': {step.primitive} needs heading 0, not {pose[2]:g}", path=path
         )

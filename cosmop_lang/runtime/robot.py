@@ -143,6 +143,23 @@ def brake_command(state: RobotState, limits: RobotLimits) -> Command:
     return Command(v, w, braking=True)
 
 
+def wrap_angle(a: float) -> float:
+    """An angle in radians, wrapped into [-pi, pi)."""
+    return (a + math.pi) % (2 * math.pi) - math.pi
+
+
+def angle_between(a: float, b: float) -> float:
+    """|a - b| in degrees, the short way round: in [0, 180]."""
+    return abs((a - b + 180.0) % 360.0 - 180.0)
+
+
+def turn_window(state: RobotState, limits: RobotLimits) -> tuple[float, float]:
+    """The turn rates (rad/s) reachable within one cycle from the current one."""
+    dw = limits.alpha_rad * limits.cycle
+    top = limits.omega_max_rad
+    return max(-top, state.omega - dw), min(top, state.omega + dw)
+
+
 def advance_pose(
     x: float, y: float, theta: float, v: float, omega: float, dt: float
 ) -> tuple[float, float, float]:

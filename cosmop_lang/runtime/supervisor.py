@@ -27,7 +27,7 @@ from .log import CycleRecord, ReplanRecord, RunResult, StepRecord
 from .monitor import Monitor
 from .plan import PlanStep, validate_steps
 from .push import push_end
-from .robot import Command, brake_command
+from .robot import Command, angle_between, brake_command
 from .safety import stopping_envelope
 from .world import ObjectState, World
 
@@ -396,7 +396,7 @@ class Supervisor:
         err_mm = math.hypot(r.x - target[0], r.y - target[1])
         err_deg = 0.0
         if target[2] is not None:
-            err_deg = abs((math.degrees(r.theta) - target[2] + 180.0) % 360.0 - 180.0)
+            err_deg = angle_between(math.degrees(r.theta), target[2])
         return err_mm, err_deg
 
     def _within(self, target: tuple[float, float, float | None]) -> bool:
