@@ -25,6 +25,14 @@ from cosmop_lang.report.bench import (
 )
 
 
+def _ints(text: str) -> list[int]:
+    return [int(t) for t in text.split(",") if t.strip()]
+
+
+def _floats(text: str) -> list[float]:
+    return [float(t) for t in text.split(",") if t.strip()]
+
+
 def parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(
         prog="python -m benchmarks",
@@ -40,6 +48,10 @@ def parser() -> argparse.ArgumentParser:
                    "(default: z3,yices)")
     p.add_argument("--runs", "-n", type=int, default=3, help="runs per row and backend (3)")
     p.add_argument("--out", "-o", default=None, help="output folder (bench-results)")
+    p.add_argument("--rooms", type=_ints, default=None,
+                   help="only the rows with these numbers of rooms (comma list, e.g. 16,36)")
+    p.add_argument("--sizes", type=_floats, default=None,
+                   help="only the rows with these environment sides in m (comma list, e.g. 4,256)")
     p.add_argument("--auto", action="store_true",
                    help="also the minimal-K search (--bound auto) per scene and backend")
     p.add_argument("--quick", action="store_true",
@@ -75,7 +87,7 @@ def main(argv: list[str] | None = None) -> int:
         tables=args.tables, backends=args.backends, runs=args.runs, out=args.out,
         auto=args.auto, quick=args.quick, warmup=not args.no_warmup, plot=not args.no_plot,
         quiet=args.quiet, timeout=args.timeout, auto_timeout=args.auto_timeout,
-        bytecode_cache=not args.no_bytecode_cache,
+        bytecode_cache=not args.no_bytecode_cache, rooms=args.rooms, sizes=args.sizes,
         command_line=line.rstrip(),
     )
 

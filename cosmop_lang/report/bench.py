@@ -129,15 +129,20 @@ AUTO_TIMEOUT_S = 300.0
 TIMING_KEYS = ("parse_s", "compile_s", "solve_s", "certify_s")
 
 
-def rows_for(tables: Iterable[str], quick: bool = False) -> list[Row]:
-    """The rows of `tables` (names as "II".."V", case-insensitive); `quick`: the first of each."""
+def rows_for(tables: Iterable[str], quick: bool = False, rooms: Iterable[int] | None = None,
+             sizes: Iterable[float] | None = None) -> list[Row]:
+    """The rows of `tables` (names as "II".."V", case-insensitive); `quick`: the first of each;
+    `rooms`, `sizes`: only the rows with these numbers of rooms, environment sides (m)."""
     out: list[Row] = []
+    room_set = None if rooms is None else {int(r) for r in rooms}
+    size_set = None if sizes is None else {float(x) for x in sizes}
     for name in tables:
         key = name.strip().upper()
         if key not in TABLES:
             raise UsageError(f"unknown benchmark table {name!r}; the tables are "
                              + ", ".join(ALL_TABLES))
-        rows = TABLES[key]
+        rows = [r for r in TABLES[key] if (room_set is None or r.rooms in room_set)
+                and (size_set is None or float(r.size_m) in size_set)]
         out.extend(rows[:1] if quick else rows)
     return out
 
@@ -339,14 +344,15 @@ def run_bench(tables: list[str], backends: list[str], runs: int, out_dir: Path,
               quick: bool = False, auto: bool = False, *, warmup: bool = True,
               plot: bool = True, timeout: float = CHILD_TIMEOUT_S,
               auto_timeout: float = AUTO_TIMEOUT_S, bytecode_cache: bool = True,
-              command_line: str | None = None,
+              command_line: str | None = None, rooms: Iterable[int] | None = None,
+              sizes: Iterable[float] | None = None,
               progress: Callable[[str], None] | None = None) -> dict[str, Any]:
     """Run the paper's Tables `tables` on `backends`, `runs` times each; write the results.
 
     Writes `out_dir/bench.json` (everything, every run), `out_dir/bench.md` (the tables) and,
     if matplotlib is installed and `plot`, `out_dir/bench.png` (time against rooms and K, log
     scale, the paper's series beside ours). `quick`: only the first (smallest) row of each
-    table, one run. `auto`: also the minimal-K search (`--bound auto`) once per distinct scene
+    table, one run; `rooms`, `sizes`: only the rows with these numbers of rooms / sides. `auto`: also the minimal-K search (`--bound auto`) once per distinct scene
     (environment size and rooms) and backend, `runs` times. `warmup`: one unmeasured solve per
     backend first, so that byte-code compilation and cold disk caches are not charged to the
     first row. A child still running after `timeout` s (`auto_timeout` for the search) is
@@ -363,7 +369,9 @@ def run_bench(tables: list[str], backends: list[str], runs: int, out_dir: Path,
         runs = 1
     if runs < 1:
         raise UsageError(f"the number of runs must be at least 1, not {runs}")
-    rows = rows_for(tables, quick)
+    rows = rows_for(tables, quick, rooms, sizes)
+    if not rows:
+        raise UsageError("no benchmark row matches the tables, rooms and sizes asked for")
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     say = progress or (lambda _msg: None)
@@ -374,6 +382,8 @@ def run_bench(tables: list[str], backends: list[str], runs: int, out_dir: Path,
         "date": _dt.datetime.now(_dt.UTC).astimezone().isoformat(timespec="seconds"),
         "command": {"tables": [t.upper() for t in tables], "backends": list(backends),
                     "runs": runs, "quick": quick, "auto": auto, "warmup": warmup,
+                    "rooms": None if rooms is None else list(rooms),
+                    "sizes": None if sizes is None else list(sizes),
                     "bytecode_cache": bytecode_cache,
                     "env_PYTHONDONTWRITEBYTECODE": os.environ.get("PYTHONDONTWRITEBYTECODE"),
                     "line": command_line},
@@ -506,6 +516,17 @@ def _mb(stat: dict[str, float] | None) -> str:
     return f"{stat['median']:.0f} (≤{stat['max']:.0f})"
 
 
+def _merged_lines(doc: dict[str, Any]) -> list[str]:
+    merged = doc.get("merged")
+    if not merged:
+        return []
+    what = "; ".join(" ".join(str(x) for x in r) for r in merged.get("replaced", []))
+    commit = merged.get("rerun_git", {}).get("commit")
+    line = (f"- merged: {merged.get('why', '')}; re-run on {merged.get('rerun_date')} with "
+            f"`{merged.get('rerun_command')}` (commit {commit}): {what}")
+    return [line]
+
+
 def _cache_text(cmd: dict[str, Any]) -> str:
     if cmd.get("bytecode_cache"):
         return "private (PYTHONPYCACHEPREFIX), filled by the warm-up"
@@ -541,6 +562,7 @@ def markdown(doc: dict[str, Any]) -> str:
          f"{mach.get('python')}; load average at start {mach.get('loadavg_start')}, at end "
          f"{mach.get('loadavg_end')}"),
         f"- commit: {git.get('commit')}{dirty}",
+        *_merged_lines(doc),
         legend,
         "",
     ]
@@ -689,7 +711,8 @@ def bench_main(tables: str | list[str] | None = None, backends: str | list[str] 
                quick: bool = False, warmup: bool = True, plot: bool = True,
                quiet: bool = False, timeout: float = CHILD_TIMEOUT_S,
                auto_timeout: float = AUTO_TIMEOUT_S, bytecode_cache: bool = True,
-               command_line: str | None = None) -> int:
+               command_line: str | None = None, rooms: Iterable[int] | None = None,
+               sizes: Iterable[float] | None = None) -> int:
     """`cosmopc bench` / `python -m benchmarks`: comma lists or lists for tables and backends.
 
     Prints progress to stderr and the Markdown to stdout; returns an exit code: 0 when every
@@ -706,7 +729,7 @@ def bench_main(tables: str | list[str] | None = None, backends: str | list[str] 
     doc = run_bench(_split(tables, ALL_TABLES), _split(backends, DEFAULT_BACKENDS), runs,
                     Path(out), quick=quick, auto=auto, warmup=warmup, plot=plot, timeout=timeout,
                     auto_timeout=auto_timeout, bytecode_cache=bytecode_cache,
-                    command_line=command_line, progress=say)
+                    command_line=command_line, rooms=rooms, sizes=sizes, progress=say)
     sys.stdout.write(markdown(doc))
     out_dir = Path(out)
     say(f"wrote {out_dir / 'bench.md'}, {out_dir / 'bench.json'}"
