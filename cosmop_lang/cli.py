@@ -221,12 +221,16 @@ def solve(
 
         if timeout is not None and not timeout > 0:
             raise UsageError(f"--timeout must be a positive number of seconds, not {timeout}")
+        import time
+
         k = _parse_bound(bound)
+        start = time.perf_counter()
         program = _load(spec, scene, const)
+        load_s = time.perf_counter() - start
         return run_solve(
             program, k, backend=backend, timeout=timeout, fmt=fmt.value, min_bound=min_bound,
             max_bound=max_bound, plan_out=plan_out, explain=explain, plot=plot,
-            max_terms=max_terms,
+            max_terms=max_terms, load_s=load_s,
         )
 
     guarded(body)

@@ -31,6 +31,15 @@ from .temporal.lower import Lowering
 MAX_BOUND = 100_000
 #: default limit on the number of distinct SMT terms an encoding may build (`--max-terms`)
 MAX_TERMS = 20_000_000
+#: the longest timeout handed to a solver (~11 days): longer ones overflow some solvers' timers
+MAX_TIMEOUT = 1_000_000.0
+
+
+def normalize_timeout(seconds: float | None) -> float | None:
+    """None for no limit (also for infinity), else at most `MAX_TIMEOUT` seconds."""
+    if seconds is None or seconds == float("inf"):
+        return None
+    return min(float(seconds), MAX_TIMEOUT)
 
 
 @dataclass
@@ -286,6 +295,7 @@ def solve(program: Program, bound: int | None = None, backend: str | None = None
     from .backends.registry import default_backend, get_backend
 
     backend = backend or default_backend()
+    timeout = normalize_timeout(timeout)
     compiled = compile_problem(program, bound, max_terms=max_terms)
     solver = get_backend(backend)
     start = time.perf_counter()

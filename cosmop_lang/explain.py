@@ -53,6 +53,9 @@ def unsat_core(program: Program, bound: int, backend: str,
                timeout: float | None = None) -> list[Constraint] | None:
     """A minimal set of pieces that is unsat within bound K (None when the whole is not unsat)."""
     from .backends.registry import get_backend
+    from .compiler import normalize_timeout
+
+    timeout = normalize_timeout(timeout)
 
     pieces = split_pieces(program)
     fine = dataclasses.replace(program, constraints=pieces)

@@ -25,8 +25,9 @@ from .temporal.lower import Lowering
 class IncrementalEncoder:
     """Adds the encoding of successive bounds to one session, sharing terms between them."""
 
-    def __init__(self, program: Program, session: Session) -> None:
+    def __init__(self, program: Program, session: Session, max_terms: int | None = None) -> None:
         self.program = program
+        self.max_terms = max_terms
         self.session = session
         self.builder = TermBuilder()
         self.printer = SmtPrinter()
@@ -43,7 +44,8 @@ class IncrementalEncoder:
 
     def add_bound(self, K: int) -> tuple[str, Lowering]:
         """Add the encoding of bound K guarded by its selector; return the selector."""
-        lowering = Lowering(self.program.table, self.program.types, K, self.builder)
+        lowering = Lowering(self.program.table, self.program.types, K, self.builder,
+                            self.max_terms)
         selector = f"_end{K}"
         b = self.builder
         sel = b.bvar(selector)
@@ -63,12 +65,15 @@ class IncrementalEncoder:
 
 @deep
 def smallest_bound(program: Program, min_bound: int = 0, max_bound: int = 100, *,
-                   backend: str | None = None, timeout: float | None = None) -> SolveOutcome:
+                   backend: str | None = None, timeout: float | None = None,
+                   max_terms: int | None = None) -> SolveOutcome:
     """Scan K = min_bound..max_bound; the first sat K comes back with its certified trace."""
     from .backends.registry import default_backend, get_backend
 
     backend = backend or default_backend()
-    from .compiler import check_bound
+    from .compiler import MAX_TERMS, check_bound, normalize_timeout
+
+    timeout = normalize_timeout(timeout)
 
     min_bound, max_bound = check_bound(min_bound), check_bound(max_bound)
     if min_bound > max_bound:
@@ -79,7 +84,7 @@ def smallest_bound(program: Program, min_bound: int = 0, max_bound: int = 100, *
     compile_s = solve_s = 0.0
     deadline = None if timeout is None else start + timeout
     with solver.open(logic_for(program.table, program)) as session:
-        encoder = IncrementalEncoder(program, session)
+        encoder = IncrementalEncoder(program, session, max_terms or MAX_TERMS)
         for K in range(min_bound, max_bound + 1):
             t0 = time.perf_counter()
             selector, _ = encoder.add_bound(K)

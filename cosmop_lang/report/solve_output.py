@@ -48,7 +48,8 @@ def outcome_json(outcome: SolveOutcome, plan: list[dict[str, Any]] | None) -> di
 def run_solve(program: Program, bound: int | str | None, *, backend: str | None,
               timeout: float | None, fmt: str, min_bound: int = 0, max_bound: int = 100,
               plan_out: Path | None = None, explain: bool = False,
-              plot: Path | None = None, max_terms: int | None = None) -> int:
+              plot: Path | None = None, max_terms: int | None = None,
+              load_s: float | None = None) -> int:
     """Solve, print, and return the exit code of the outcome."""
     from ..backends.registry import default_backend
 
@@ -56,12 +57,16 @@ def run_solve(program: Program, bound: int | str | None, *, backend: str | None,
     if bound == "auto":
         from ..search import smallest_bound
 
-        outcome = smallest_bound(program, min_bound, max_bound, backend=backend, timeout=timeout)
+        outcome = smallest_bound(program, min_bound, max_bound, backend=backend, timeout=timeout,
+                                 max_terms=max_terms)
     else:
         from ..compiler import MAX_TERMS
 
         outcome = solve(program, bound, backend=backend, timeout=timeout,  # type: ignore[arg-type]
                         max_terms=max_terms or MAX_TERMS)
+    if load_s is not None:
+        # parsing, checking and expanding the spec and its scene (before `compile_s`)
+        outcome.timings = {"parse_s": load_s, **outcome.timings}
     plan = None
     if outcome.trace is not None:
         from ..model.plan import extract_plan
