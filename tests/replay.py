@@ -10,18 +10,20 @@ from the scene:
 
 - GoTo: the bounding box of the current and next robot position keeps clear of every obstacle
   by a.l/2 + clearance and of every object not carried (at its current position) by
-  (b.l + a.l)/2; the next position lies inside the workspace shrunk by a.l/2 + clearance; carry
-  flags unchanged. The heading is free.
+  (b.l + a.l)/2 + clearance; the next position lies inside the workspace shrunk by
+  a.l/2 + clearance; carry flags unchanged. The heading is free.
 - Push[d]: the robot starts exactly at d.q1 (heading included) and ends at d.q2's x, y, or the
   reverse; carry flags unchanged. The heading afterwards is free.
 - PickUp[b]: nothing carried before, only b carried after; the robot stands still (x, y,
-  heading) at heading 0, level with b (y == b.y) and (b.l + a.l)/2 to its left.
+  heading) at heading 0, level with b (y == b.y) and (b.l + a.l)/2 + grip_gap to its left.
 - Leave[b]: only b carried before, nothing after; the robot stands still at heading 0; b is put
-  at (x + (b.l + a.l)/2, y), clear of every other object not carried by (b.l + l.l)/2 and of
-  every obstacle by b.l/2.
+  at (x + (b.l + a.l)/2 + grip_gap, y), clear of every other object not carried by
+  (b.l + l.l)/2 and of every obstacle by b.l/2.
 - Always (φ_carry): an object moves only when it is left; positions are whole millimetres.
 
-Margins are non-strict (touching is allowed), as in §IV. `check_plan` returns the violations
+`clearance` and `grip_gap` are the library constants of those names (docs/primitives.md): both
+0 is the paper; `grip_gap` follows `clearance` unless given. Margins are non-strict (touching is
+allowed), as in §IV. `check_plan` returns the violations
 found, each with its step number (0 for the initial state) and rule; empty means the plan is
 valid.
 """
@@ -121,8 +123,14 @@ def initial_from_scene(scene: Scene) -> dict[str, Any]:
     """The initial state the scene gives, in the plan file's `initial` shape."""
     return {
         "pose": list(scene.robot.at),
-        "objects": {b.name: {"x": b.at[0], "y": b.at[1], "carried": False} for b in scene.objects},
+        "objects": {b.name: {"x": b.at[0], "y": b.at[1], "carried": _carried(b)}
+                    for b in scene.objects},
     }
+
+
+def _carried(obj: Any) -> bool:
+    """Whether the scene starts with the object carried (a replanning scene may)."""
+    return bool(getattr(obj, "carried", False))
 
 
 def load_plan_document(path: str | Path) -> dict[str, Any]:
@@ -191,10 +199,10 @@ class _Checker:
             self.bad(0, "initial.pose", f"robot at {_fmt(s.pose)}, the scene says {_fmt(at)}")
         for name, b in self.objects.items():
             o = s.objects[name]
-            if (o.x, o.y) != tuple(b.at) or o.carried:
+            if (o.x, o.y) != tuple(b.at) or o.carried != _carried(b):
                 self.bad(0, "initial.objects",
                          f"{name} at ({o.x}, {o.y}) carried={o.carried}, "
-                         f"the scene says {_fmt(b.at)} not carried")
+                         f"the scene says {_fmt(b.at)} carried={_carried(b)}")
 
     # -- shared conditions ------------------------------------------------------------------
 
@@ -319,12 +327,13 @@ class _Checker:
 
 def check_plan(scene: Scene, initial: Mapping[str, Any] | None,
                plan: Sequence[Mapping[str, Any]], *, clearance: Any = 0,
-               check_initial: bool = True) -> list[Violation]:
+               grip_gap: Any = None, check_initial: bool = True) -> list[Violation]:
     """Replay `plan` from `initial` (the scene's own if None) in `scene`: the rules it breaks.
 
-    `clearance` is the library constant of that name (GoTo's extra obstacle and border margin).
+    `clearance` and `grip_gap` are the library constants of those names (GoTo's extra margin;
+    the gap at PickUp and Leave, equal to `clearance` when None).
     """
-    checker = _Checker(scene, num(clearance))
+    checker = _Checker(scene, num(clearance), None if grip_gap is None else num(grip_gap))
     if initial is None:
         initial = initial_from_scene(scene)
     try:
@@ -355,12 +364,13 @@ def check_plan(scene: Scene, initial: Mapping[str, Any] | None,
 
 
 def check_plan_document(scene: Scene, document: Mapping[str, Any], *,
-                        clearance: Any = 0) -> list[Violation]:
+                        clearance: Any = 0, grip_gap: Any = None) -> list[Violation]:
     """`check_plan` on a `--plan-out` document (its `initial` and `plan`); checks the bound."""
     plan = document.get("plan")
     if not isinstance(plan, list):
         return [Violation(0, "format", "the document has no list `plan`")]
-    out = check_plan(scene, document.get("initial"), plan, clearance=clearance)
+    out = check_plan(scene, document.get("initial"), plan, clearance=clearance,
+                     grip_gap=grip_gap)
     if document.get("bound") != len(plan):
         out.insert(0, Violation(0, "format",
                                 f"bound {document.get('bound')!r} but {len(plan)} steps"))

@@ -41,14 +41,15 @@ def scene():
 # helpers
 
 
-def build(scene, actions, initial=None):
+def build(scene, actions, initial=None, grip_gap=0):
     """A plan from (primitive, args, pose) triples, objects following the intended effects.
 
     `pose` is the pose reached, for GoTo and Push; None for PickUp and Leave (the robot stays).
-    The result is what the checker reads; it does not check anything itself.
+    Leave puts the object `grip_gap` further than the paper's l^j. The result is what the
+    checker reads; it does not check anything itself.
     """
     initial = initial or initial_from_scene(scene)
-    reach = {b.name: (b.l + scene.agent.l) / 2 for b in scene.objects}
+    reach = {b.name: (b.l + scene.agent.l) / 2 + grip_gap for b in scene.objects}
     pose = list(initial["pose"])
     objects = copy.deepcopy(initial["objects"])
     plan = []
@@ -133,6 +134,37 @@ def test_the_checker_accepts_a_short_valid_plan(scene):
     strict = {v.rule for v in check_plan(scene, initial_from_scene(scene), plan, clearance=50)}
     assert {"GoTo.object", "PickUp.pose"} <= strict
     assert replay_states(initial_from_scene(scene), plan)[-1].objects["b1"].x == -749
+
+
+# SHORT with a 50 mm gap at PickUp and Leave (and 50 mm from b1 after the Leave).
+SHORT_GAP_50 = SHORT[:2] + [("GoTo", [], (1600, -1000, 0)), ("PickUp", ["b1"], None),
+                            ("GoTo", [], (-999, -1250, 0)), ("Leave", ["b1"], None),
+                            ("GoTo", [], (-1001, -1000, 0))]
+
+
+def test_the_checker_follows_clearance_and_grip_gap(scene, tmp_path):
+    """grip_gap follows clearance unless given (docs/primitives.md); the compiler agrees."""
+    plan = build(scene, SHORT_GAP_50, grip_gap=50)
+    assert plan[5]["objects"]["b1"]["x"] == -699
+    assert check_plan(scene, None, plan, clearance=50) == []
+    assert check_plan(scene, None, plan, clearance=0, grip_gap=50) == []
+    assert rules(check_plan(scene, None, plan)) == {(4, "PickUp.pose"), (6, "Leave.place")}
+    assert (4, "PickUp.pose") in rules(check_plan(scene, None, plan, clearance=50, grip_gap=0))
+    assert compiler_accepts(scene, initial_from_scene(scene), plan, tmp_path, clearance=50)
+    assert not compiler_accepts(scene, initial_from_scene(scene), plan, tmp_path)
+
+
+def test_an_object_the_scene_starts_carrying(scene):
+    """A replanning scene may start with an object carried (`objects[].carried`)."""
+    import dataclasses
+
+    held = dataclasses.replace(scene, objects=tuple(
+        dataclasses.replace(b, carried=True) if b.name == "b1" else b for b in scene.objects))
+    start = initial_from_scene(held)
+    assert start["objects"]["b1"]["carried"] is True
+    plan = build(held, [("GoTo", [], (-2000, -500, 0)), ("Leave", ["b1"], None)], start)
+    assert check_plan(held, None, plan) == []
+    assert rules(check_plan(scene, start, plan)) == {(0, "initial.objects")}
 
 
 def test_the_papers_printed_plan_fails_only_at_its_18th_entry(scene):
