@@ -92,14 +92,28 @@ def test_render_rewrites_from_json(smallest: tuple[dict, Path], tmp_path: Path) 
 
 
 def test_child_memory_is_the_childs_own(tmp_path: Path) -> None:
-    """`os.wait4` reports the child that allocated, not the largest child seen so far."""
-    grab = [sys.executable, "-c", "b = bytearray(200 * 1024 * 1024); b[::4096] = b'x' * len(b[::4096])"]
-    small = [sys.executable, "-c", "pass"]
-    big = bench.run_child(grab, tmp_path)
-    little = bench.run_child(small, tmp_path)
-    assert big.returncode == 0 and little.returncode == 0
-    assert big.maxrss_kb > 200 * 1024
-    assert little.maxrss_kb < 100 * 1024
+    """`os.wait4` reports the child that allocated, not the largest child seen so far.
+
+    Measured from a fresh, small Python process, as the benchmark runner is one: a child forked
+    from a large process (this pytest run, after many tests) starts with the parent's pages
+    resident, which Linux counts in the child's peak."""
+    probe = (
+        "import sys, json; from pathlib import Path; from cosmop_lang.report import bench\n"
+        "grab = [sys.executable, '-c', \"b = bytearray(200 * 1024 * 1024); "
+        "b[::4096] = b'x' * len(b[::4096])\"]\n"
+        "big = bench.run_child(grab, Path(sys.argv[1]))\n"
+        "little = bench.run_child([sys.executable, '-c', 'pass'], Path(sys.argv[1]))\n"
+        "print(json.dumps([big.returncode, big.maxrss_kb, little.returncode, little.maxrss_kb]))\n"
+    )
+    import json
+    import subprocess
+
+    out = subprocess.run([sys.executable, "-c", probe, str(tmp_path)], capture_output=True,
+                         text=True, check=True, timeout=120)
+    big_rc, big_kb, little_rc, little_kb = json.loads(out.stdout)
+    assert big_rc == 0 and little_rc == 0
+    assert big_kb > 200 * 1024
+    assert little_kb < 100 * 1024
 
 
 def test_runner_help() -> None:
