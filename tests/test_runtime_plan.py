@@ -161,11 +161,25 @@ def test_a_push_with_the_wrong_heading_is_not_at_the_door_pose(tmp_path):
 
 
 def test_pick_up_needs_the_robot_in_front_of_the_object(tmp_path):
+    for pose in ([1700, -1000, 0], [1650, -900, 0]):  # too close (inside it), beside it
+        doc = plan_document()
+        doc["plan"][2]["pose"] = pose
+        doc["plan"][3]["pose"] = pose
+        message = error_for(tmp_path, doc).message
+        assert "step 4 (PickUp)" in message and "(1650, -1000, 0) or farther back" in message
+
+
+def test_a_plan_may_leave_a_grip_gap(tmp_path):
+    """The library's grip_gap constant: PickUp stands farther back, Leave puts farther ahead."""
     doc = plan_document()
-    doc["plan"][2]["pose"] = [1600, -1000, 0]
-    doc["plan"][3]["pose"] = [1600, -1000, 0]
-    message = error_for(tmp_path, doc).message
-    assert "step 4 (PickUp)" in message and "(1650, -1000, 0)" in message
+    for k in (2, 3):
+        doc["plan"][k]["pose"] = [1610, -1000, 0]
+    doc["plan"][5]["objects"]["b1"]["x"] = -610  # the robot at x = -900 puts it 40 mm farther
+    for later in doc["plan"][6:]:
+        later["objects"]["b1"]["x"] = -610
+    doc["plan"][6]["pose"] = [-1040, -1200, 0]  # and the next leg keeps clear of it
+    plan = load_plan(write(tmp_path, doc), SCENE)
+    assert plan.steps[3].pose == (1610.0, -1000.0, 0.0)
 
 
 def test_pick_up_and_leave_keep_the_robot_still(tmp_path):
@@ -192,9 +206,9 @@ def test_object_states_must_follow_from_the_primitives(tmp_path):
 
 def test_leave_puts_the_object_in_front_of_the_robot(tmp_path):
     doc = plan_document()
-    doc["plan"][5]["objects"]["b1"]["x"] = -500  # the robot at x = -900 puts it at -650
+    doc["plan"][5]["objects"]["b1"]["x"] = -700  # the robot at x = -900 reaches -650 at least
     message = error_for(tmp_path, doc).message
-    assert "step 6 (Leave)" in message and "(-650, -1750)" in message
+    assert "step 6 (Leave)" in message and "(-650, -1750) or farther ahead" in message
 
 
 def test_poses_must_fit_the_workspace(tmp_path):

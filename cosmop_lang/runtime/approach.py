@@ -3,8 +3,10 @@
 A unicycle with a square footprint cannot always turn on the spot: its corners sweep
 `rho - half` (83 mm for a 400 mm robot) beyond its sides. Two situations need care:
 
-* the goal is a grip pose right in front of an object: the robot drives (DWA) to a stage point
-  up to `STAGE_DISTANCE` short of it, turns to heading 0 there, then drives straight in;
+* the goal is tight (no room to turn there: a grip pose right in front of an object, a pose
+  the plan puts against a wall): the robot drives (DWA) to a stage point up to
+  `STAGE_DISTANCE` straight behind it along an axis (heading 0 for the gripper), turns to that
+  heading there, then drives straight in, its square parallel to the plan's corridors;
 * the robot stands where it cannot turn (just after gripping, the object is right ahead) and
   the goal is not straight ahead: it first backs off `BACKOFF` mm in a straight line.
 
@@ -30,7 +32,7 @@ STAGE_DISTANCES = (STAGE_DISTANCE, 220.0, 160.0, 120.0)
 #: how far the robot backs off when it can neither turn nor drive on (mm)
 BACKOFF = 150.0
 #: room to spare when deciding whether the robot can turn on the spot somewhere (mm)
-TURN_SPARE = 30.0
+TURN_SPARE = 5.0
 
 
 class Controller(Protocol):
@@ -68,35 +70,53 @@ def goto_controller(
     """The controller (chain) that takes the robot from where it is to `goal`, then `heading`
     (degrees, or None for any)."""
     lim, half = world.limits, world.half
-    rad = None if heading is None else math.radians(heading)
-    stage = stage_point(world, goal, rho) if heading == 0.0 else None
+    staged = stage_point(world, goal, heading, rho)
     parts: list[Controller] = []
-    backoff = backoff_line(world, stage or goal, rho)
+    backoff = backoff_line(world, staged[0] if staged else goal, rho)
     if backoff is not None:
         parts.append(backoff)
-    if stage is None:
+    if staged is None:
+        rad = None if heading is None else math.radians(heading)
         parts.append(GoToController(goal, rad, lim, half, rho, dwa))
     else:  # to the stage point, turn there, then straight in
-        parts.append(GoToController(stage, rad, lim, half, rho, dwa))
+        stage, axis = staged
+        parts.append(GoToController(stage, math.radians(axis), lim, half, rho, dwa))
         parts.append(LineController(stage, goal, lim, half, rho))
     return parts[0] if len(parts) == 1 else ChainedController(parts)
 
 
-def stage_point(world: World, goal: tuple[float, float], rho: float) -> tuple[float, float] | None:
-    """Where a square approach (heading 0) to `goal` starts, or None when the robot can turn
-    at the goal itself, is already on the approach, or the stage point has no room to turn."""
+def stage_point(
+    world: World, goal: tuple[float, float], heading: float | None, rho: float
+) -> tuple[tuple[float, float], float] | None:
+    """Where a straight, axis-parallel approach to a tight `goal` starts, and its heading.
+
+    Tight: the robot could not turn on the spot at the goal. The approach runs along `heading`
+    if one is required, else along whichever of 0, 90, 180, 270 degrees is closest to the
+    robot's bearing to the goal and has a stage point with room to turn (the longest of
+    `STAGE_DISTANCES`). None when the goal is not tight, when the robot already is on the
+    approach, or when no stage point has room.
+    """
     r = world.robot
     room = rho - world.half + TURN_SPARE
     gx, gy = goal
     if static_clearance(world, gx, gy) > room:
         return None
-    behind, aside = gx - r.x, r.y - gy
-    heading_err = angle_between(math.degrees(r.theta), 0.0)
-    if 0 <= behind <= STAGE_DISTANCE + 10 and abs(aside) <= 10 and heading_err <= 2:
-        return None
-    for back in STAGE_DISTANCES:  # the longest approach there is room for
-        if static_clearance(world, gx - back, gy) > room:
-            return (gx - back, gy)
+    if heading is not None:
+        axes = [heading]
+    else:
+        bearing = math.degrees(math.atan2(gy - r.y, gx - r.x))
+        axes = sorted((0.0, 90.0, 180.0, 270.0), key=lambda a: angle_between(a, bearing))
+    for axis in axes:
+        ux, uy = math.cos(math.radians(axis)), math.sin(math.radians(axis))
+        behind = (gx - r.x) * ux + (gy - r.y) * uy
+        aside = -(gx - r.x) * uy + (gy - r.y) * ux
+        on_line = 0 <= behind <= STAGE_DISTANCE + 10 and abs(aside) <= 10
+        if on_line and angle_between(math.degrees(r.theta), axis) <= 2:
+            return None
+        for back in STAGE_DISTANCES:  # the longest approach there is room for
+            stage = (gx - back * ux, gy - back * uy)
+            if static_clearance(world, *stage) > room:
+                return stage, axis
     return None
 
 

@@ -19,7 +19,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .geometry import points_rects_distance, squares_boundary_distance, squares_rects_distance
+from .geometry import squares_boundary_distance, squares_rects_distance
 from .perception import Perception
 from .robot import Command, RobotLimits, RobotState, brake_command, turn_window, wrap_angle
 from .safety import admissible_arcs, slow_to_admissible
@@ -37,13 +37,18 @@ class DWAConfig:
     w_progress: float = 1.0
     w_clearance: float = 0.3
     w_speed: float = 0.15
+    w_leg: float = 0.3  #: cost of straying from the plan's straight leg ...
+    leg_scale: float = 500.0  #: ... growing up to this distance from it, mm
+    leg_lookahead: float = 600.0  #: the heading aims this far ahead along the leg, mm
+    stuck_cycles: int = 30  #: this many cycles without headway (50 mm or 10 deg) is stuck ...
+    recover_cycles: int = 20  #: ... and then this many are scored on the goal alone
     clearance_scale: float = 150.0  #: clearance c scores 1 - exp(-c / scale), mm
     approach_decel: float = 0.4  #: fraction of b used to plan the stop on the waypoint
     pos_tol: float = 5.0  #: the controller's own arrival tolerance, mm
     #: arcs that end closer than this to a static obstacle (or a person) lose, mm ...
     contact_margin: float = 15.0
     goal_zone: float = 50.0  #: ... unless they end this close to the waypoint, mm
-    turn_lookahead: float = 0.5  #: turning on the spot looks this far ahead for contact, s
+    turn_clearance: float = 1.0  #: a turn on the spot must keep the corners this clear, mm
     heading_tol: float = math.radians(1.0)  #: its heading tolerance, rad
 
 
@@ -64,9 +69,15 @@ class GoToController:
         self.cfg = config or DWAConfig()
         self.phase = "drive"
         self.arrived = False
+        self.start: tuple[float, float] | None = None  # the leg starts where the robot is first
+        self._anchor: tuple[float, float, float] | None = None  # where it last made headway
+        self._still = 0  # cycles since then
+        self._recover = 0  # cycles of recovery left
 
     def command(self, s: RobotState, per: Perception) -> Command:
         """The command for this cycle; `self.arrived` turns true once the robot is there."""
+        if self.start is None:
+            self.start = (s.x, s.y)
         dist = math.hypot(self.goal[0] - s.x, self.goal[1] - s.y)
         if self.phase == "drive" and dist <= self.cfg.pos_tol:
             self.phase = "turn"
@@ -74,7 +85,23 @@ class GoToController:
             self.phase = "drive"
         if self.phase == "turn":
             return self._turn(s, per)
+        self._watch_headway(s)
         return self._drive(s, per, dist)
+
+    def _watch_headway(self, s: RobotState) -> None:
+        """A DWA can settle in a local minimum where standing still scores best: after
+        `stuck_cycles` without headway, score `recover_cycles` cycles on the goal alone."""
+        a = self._anchor
+        if (
+            a is None
+            or math.hypot(s.x - a[0], s.y - a[1]) > 50.0
+            or abs(wrap_angle(s.theta - a[2])) > math.radians(10.0)
+        ):
+            self._anchor, self._still = (s.x, s.y, s.theta), 0
+            return
+        self._still += 1
+        if self._still >= self.cfg.stuck_cycles and self._recover == 0:
+            self._recover = self.cfg.recover_cycles
 
     # -- final turn on the spot ---------------------------------------------------------------
     def _turn(self, s: RobotState, per: Perception) -> Command:
@@ -83,6 +110,9 @@ class GoToController:
         if abs(err) <= self.cfg.heading_tol:
             if s.stopped:
                 self.arrived = True
+            return brake_command(s, lim)
+        err = self._turn_way(s, per, err)
+        if err is None:  # the corners would hit something either way round: stay
             return brake_command(s, lim)
         w_want = math.copysign(
             min(lim.omega_max_rad, math.sqrt(lim.alpha_rad * abs(err)), 3.0 * abs(err)), err
@@ -99,23 +129,27 @@ class GoToController:
                 s, per.V, d_static, d_moving, v1s, w1, self.limits, self.rho
             )
         ok = admissible_arcs(d_static, d_moving, per.V, s.v, s.omega, v1s, w1, lim, self.rho)
-        # do not turn a corner into something: admissible, but it would end jammed against it
-        ahead = s.theta + w1 * self.cfg.turn_lookahead
-        clear = squares_boundary_distance(
-            np.full_like(w1, s.x), np.full_like(w1, s.y), ahead, self.half, per.box
-        )
-        if len(per.rects):
-            clear = np.minimum(
-                clear,
-                squares_rects_distance(
-                    np.full_like(w1, s.x), np.full_like(w1, s.y), ahead, self.half, per.rects
-                ).min(axis=1),
-            )
-        ok &= (clear > self.cfg.contact_margin) | (clear >= d_static)
+        ok &= w1 * err >= 0  # only ever the chosen way round (or not at all)
         if not ok.any():
             return brake_command(s, lim)
         cand = w1[ok]
         return Command(v1, float(cand[np.argmin(np.abs(cand - w_want))]))
+
+    def _turn_way(self, s: RobotState, per: Perception, err: float) -> float | None:
+        """The turn still to go, the short way round unless the corners would sweep into
+        something on it and not on the long way; None when both ways are blocked."""
+        for way in (err, err - math.copysign(2 * math.pi, err)):
+            n = max(2, math.ceil(abs(way) / math.radians(5.0)))
+            th = s.theta + way * np.linspace(0.0, 1.0, n + 1)[1:]
+            xs, ys = np.full_like(th, s.x), np.full_like(th, s.y)
+            clear = squares_boundary_distance(xs, ys, th, self.half, per.box)
+            if len(per.rects):
+                clear = np.minimum(
+                    clear, squares_rects_distance(xs, ys, th, self.half, per.rects).min(axis=1)
+                )
+            if clear.min() > self.cfg.turn_clearance:
+                return way
+        return None
 
     # -- driving: the dynamic window -----------------------------------------------------------
     def _drive(self, s: RobotState, per: Perception, dist: float) -> Command:
@@ -140,7 +174,7 @@ class GoToController:
         if not ok.any():
             return brake_command(s, lim)
         v1, w1 = v1[ok], w1[ok]
-        score = self._score(s, per, dist, v1, w1)
+        score = self._score(s, per, dist, v1, w1, min(d_static, d_moving - 2 * per.V * lim.cycle))
         i = int(np.argmax(score))
         return Command(float(v1[i]), float(w1[i]))
 
@@ -165,7 +199,13 @@ class GoToController:
         return min(v_cap, self.limits.v_max, 1.5 * dist) * math.cos(err), w
 
     def _score(
-        self, s: RobotState, per: Perception, dist: float, v1: np.ndarray, w1: np.ndarray
+        self,
+        s: RobotState,
+        per: Perception,
+        dist: float,
+        v1: np.ndarray,
+        w1: np.ndarray,
+        clear_now: float,
     ) -> np.ndarray:
         """Fox et al.'s objective: heading + progress + clearance + speed, on rolled-out arcs."""
         cfg, lim = self.cfg, self.limits
@@ -182,24 +222,53 @@ class GoToController:
         ys = s.y + np.where(straight[:, None], v * s0 * tau, -v / w_safe * (np.cos(th) - c0))
         gx, gy = self.goal
         d_goal = np.sqrt((gx - xs) ** 2 + (gy - ys) ** 2)
-        bearing = np.arctan2(gy - ys[:, -1], gx - xs[:, -1])
+        # follow the plan's straight leg: head for a point on it ahead of the robot, keep near
+        # it (its corridor is what the global layer checked against the static obstacles)
+        (cx, cy), lateral = self._on_leg(s.x, s.y, xs[:, -1], ys[:, -1])
+        bearing = np.arctan2(cy - ys[:, -1], cx - xs[:, -1])
         heading = 1.0 - np.abs(_wrap_arr(bearing - th[:, -1])) / math.pi
         progress = (dist - d_goal.min(axis=1)) / (lim.v_max * cfg.horizon)
         clear, away = self._static_clearance(per, xs, ys, th)
         if len(per.people):
-            people = self._people_clearance(per, xs, ys, th, tau)
+            # near a person the robot must keep more than contact_margin: closer than V(2 eps)
+            # it could not set off again until they move (see `arc_envelope`), so count the
+            # people's clearance minus that
+            people = self._people_clearance(per, xs, ys, th, tau) - 2 * per.V * lim.cycle
             clear, away = np.minimum(clear, people), np.minimum(away, people)
         near = min(1.0, dist / 300.0)  # at the waypoint itself, closeness is wanted
+        w_clearance, w_leg = cfg.w_clearance, cfg.w_leg
+        if self._recover > 0:  # stuck: the goal alone (admissibility still keeps it safe)
+            self._recover -= 1
+            w_clearance = w_leg = 0.0
+            if self._recover == 0:
+                self._anchor = None
         score = (
             cfg.w_heading * min(1.0, dist / 500.0) * heading
             + cfg.w_progress * progress
-            + cfg.w_clearance * near * (1.0 - np.exp(-np.maximum(away, 0.0) / cfg.clearance_scale))
+            + w_clearance * near * (1.0 - np.exp(-np.maximum(away, 0.0) / cfg.clearance_scale))
             + cfg.w_speed * v1 / lim.v_max
+            - w_leg * np.minimum(lateral / cfg.leg_scale, 1.0)
         )
-        # an arc that ends touching something is a bad idea, unless it ends on the waypoint,
+        # an arc that ends closer than contact_margin to something (and closer than the robot
+        # is now: getting away is always fine) is a bad idea, unless it ends on the waypoint,
         # which the plan may have put right against an object (admissibility keeps it slow)
-        at_goal = d_goal[:, -1] <= cfg.goal_zone
-        return np.where((clear > cfg.contact_margin) | at_goal, score, score - 10.0)
+        ok = (clear > cfg.contact_margin) | (clear > clear_now) | (d_goal[:, -1] <= cfg.goal_zone)
+        return np.where(ok, score, score - 10.0)
+
+    def _on_leg(
+        self, x: float, y: float, xs: np.ndarray, ys: np.ndarray
+    ) -> tuple[tuple[float, float], np.ndarray]:
+        """The point `leg_lookahead` ahead of (x, y)'s projection on the leg start -> goal, and
+        the distances of the points (xs, ys) from the leg."""
+        (sx, sy), (gx, gy) = self.start or (x, y), self.goal
+        dx, dy = gx - sx, gy - sy
+        length = math.hypot(dx, dy)
+        if length < 1e-9:
+            return (gx, gy), np.hypot(xs - gx, ys - gy)
+        ux, uy = dx / length, dy / length
+        along = min(length, max(0.0, (x - sx) * ux + (y - sy) * uy) + self.cfg.leg_lookahead)
+        lateral = np.abs(-(xs - sx) * uy + (ys - sy) * ux)
+        return (sx + along * ux, sy + along * uy), lateral
 
     def _static_clearance(
         self, per: Perception, xs: np.ndarray, ys: np.ndarray, th: np.ndarray
@@ -211,8 +280,10 @@ class GoToController:
         if not len(per.rects):
             return clear, clear
         d = squares_rects_distance(px, py, pt, self.half, per.rects)
-        at_goal = points_rects_distance(np.array([self.goal]), per.rects)[0] < (
-            self.rho + self.cfg.goal_zone
+        # what (nearly) touches the waypoint's footprint, axis-parallel there as the plan has it
+        gx, gy = np.array([self.goal[0]]), np.array([self.goal[1]])
+        at_goal = squares_rects_distance(gx, gy, np.zeros(1), self.half, per.rects)[0] < (
+            self.cfg.contact_margin
         )
         away = np.minimum(clear, d[:, ~at_goal].min(axis=1)) if (~at_goal).any() else clear
         return np.minimum(clear, d.min(axis=1)), away

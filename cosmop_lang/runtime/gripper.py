@@ -1,10 +1,12 @@
 """Pick Up and Leave: gripper events that change an object's state while the robot stands still.
 
-The gripper works `grip_gap` mm in front of the robot's front face: it picks up an object whose
-centre is there (the global layer's b.x - (b.l + a.l)/2 pose, less the gap that the preceding
-Go To leaves so that the robot never has to touch the object), lifts it on board, where it
-rides at the robot's centre inside the footprint, and sets it down there again on Leave (at
-the plan's position for it, if that is within the gripper's reach of where it holds it).
+The gripper reaches an object straight ahead whose near side is between 0 and `grip_reach` mm
+from the robot's front face (laterally within the tolerance). It lifts it on board, where it
+rides at the robot's centre inside the footprint, and on Leave sets it down ahead again: at the
+plan's spot for it when the gripper reaches that, else `grip_gap` ahead. The robot itself keeps
+`grip_gap` (at least) from an object it grips, so it never has to touch one: the plan's poses
+may already leave that gap (the library's `grip_gap` constant); where they do not, the Go To
+before stops short by the difference (`approach_offset`).
 """
 
 from __future__ import annotations
@@ -16,11 +18,19 @@ from .robot import angle_between
 from .world import World
 
 
-def grip_point(world: World, side: float) -> tuple[float, float]:
-    """Where the centre of an object of this side is when the gripper holds it."""
+def ahead_of(world: World, x: float, y: float, side: float) -> tuple[float, float]:
+    """(gap from the robot's front face to the near side, lateral offset) of an object of this
+    side centred at (x, y), in the robot's frame."""
     r = world.robot
-    reach = world.half + world.limits.grip_gap + side / 2
-    return r.x + reach * math.cos(r.theta), r.y + reach * math.sin(r.theta)
+    c, s = math.cos(r.theta), math.sin(r.theta)
+    dx, dy = x - r.x, y - r.y
+    return c * dx + s * dy - world.half - side / 2, -s * dx + c * dy
+
+
+def approach_offset(plan_gap: float, grip_gap: float) -> float:
+    """How much shorter than the plan's pose the robot stops before gripping: the plan leaves
+    `plan_gap` between the robot and the object, the robot wants `grip_gap` at least."""
+    return max(0.0, grip_gap - plan_gap)
 
 
 def pick_up(world: World, name: str, pos_tol: float, heading_tol: float) -> str | None:
@@ -32,31 +42,29 @@ def pick_up(world: World, name: str, pos_tol: float, heading_tol: float) -> str 
     if heading > heading_tol:
         return f"heading {heading:.1f} deg off 0"
     o = world.objects[name]
-    gx, gy = grip_point(world, world.object_sides[name])
-    off = math.hypot(o.x - gx, o.y - gy)
-    if off > pos_tol:
-        return f"{name} is {off:.0f} mm from the gripper"
+    gap, lateral = ahead_of(world, o.x, o.y, world.object_sides[name])
+    if not (-pos_tol <= gap <= world.limits.grip_reach + pos_tol) or abs(lateral) > pos_tol:
+        return f"{name} is out of the gripper's reach ({gap:.0f} mm ahead, {lateral:.0f} mm aside)"
     o.carried, o.x, o.y = True, r.x, r.y
     return None
 
 
 def leave(
-    world: World, name: str, planned: tuple[float, float] | None = None, reach: float = 0.0
+    world: World, name: str, planned: tuple[float, float] | None = None, pos_tol: float = 0.0
 ) -> str | None:
-    """Set `name` down in front of the robot; None on success, else why not (try again later
-    if a person stands there).
-
-    The gripper sets it down at `planned` (the plan's position for it) when that is within
-    `reach` mm of where it holds it: the small offsets of the robot's stop would otherwise add
-    up, and the plan packs objects and later poses against each other to the millimetre.
-    """
+    """Set `name` down ahead; None on success, else why not (try again later if a person
+    stands there)."""
     o = world.objects[name]
     if not o.carried:
         return f"the robot does not carry {name}"
     side = world.object_sides[name]
-    x, y = grip_point(world, side)
-    if planned is not None and math.hypot(planned[0] - x, planned[1] - y) <= reach:
-        x, y = planned
+    r = world.robot
+    reach = world.half + world.limits.grip_gap + side / 2
+    x, y = r.x + reach * math.cos(r.theta), r.y + reach * math.sin(r.theta)
+    if planned is not None:
+        gap, lateral = ahead_of(world, planned[0], planned[1], side)
+        if 0.0 <= gap <= world.limits.grip_reach and abs(lateral) <= pos_tol:
+            x, y = planned
     h = side / 2
     others = [rect for n, rect in world.robot_obstacles() if n != name]
     # touching a wall or another object is fine (the planner allows it), overlapping is not

@@ -339,10 +339,12 @@ def _check_grip(
         if any(o.carried for o in prev_objects.values()):
             raise PlanError(f"{where}: the robot already carries an object", path=path)
         o = prev_objects[name]
-        if abs(o.x - reach - pose[0]) > tol or abs(o.y - pose[1]) > tol:
+        # in front of it: level with it, at the global layer's reach or farther (the library's
+        # grip_gap), never closer
+        if o.x - reach - pose[0] < -tol or abs(o.y - pose[1]) > tol:
             raise PlanError(
                 f"{where}: field 'pose': to pick up {name} at ({o.x:g}, {o.y:g}) the robot must "
-                f"stand at ({o.x - reach:g}, {o.y:g}, 0)",
+                f"stand at ({o.x - reach:g}, {o.y:g}, 0) or farther back",
                 path=path,
             )
     elif not prev_objects[name].carried:
@@ -359,8 +361,9 @@ def _check_objects(
     tol: float,
 ) -> None:
     """The object states after a step must be what its primitive makes of the states before:
-    PickUp b carries b, Leave b puts b (b.l + a.l)/2 ahead of the robot, nothing else changes
-    (a carried object's coordinates are not checked: the global layer leaves them be)."""
+    PickUp b carries b, Leave b puts b (b.l + a.l)/2 (or, with the library's grip_gap, more)
+    ahead of the robot, nothing else changes (a carried object's coordinates are not checked:
+    the global layer leaves them be)."""
     target = step.args[0] if step.primitive in ("PickUp", "Leave") else None
     for name, before in prev.items():
         after = step.objects[name]
@@ -374,13 +377,17 @@ def _check_objects(
             )
         if after.carried:
             continue
-        if name == target:  # Leave
-            x, y = step.pose[0] + (sides[name] + agent) / 2, step.pose[1]
-        else:
-            x, y = before.x, before.y
-        if math.hypot(after.x - x, after.y - y) > tol:
+        if name == target:  # Leave: level with the robot, (b.l + a.l)/2 ahead or farther
+            x = step.pose[0] + (sides[name] + agent) / 2
+            if after.x - x < -tol or abs(after.y - step.pose[1]) > tol:
+                raise PlanError(
+                    f"{where}: field 'objects': {name} should be set down at ({x:g}, "
+                    f"{step.pose[1]:g}) or farther ahead, not ({after.x:g}, {after.y:g})",
+                    path=path,
+                )
+        elif math.hypot(after.x - before.x, after.y - before.y) > tol:
             raise PlanError(
-                f"{where}: field 'objects': {name} should be at ({x:g}, {y:g}), "
+                f"{where}: field 'objects': {name} should be at ({before.x:g}, {before.y:g}), "
                 f"not ({after.x:g}, {after.y:g})",
                 path=path,
             )
@@ -401,7 +408,13 @@ def _kind(x: Any) -> str:
 
 
 def initial_state(scene: Scene) -> tuple[tuple[float, float, float], dict[str, ObjectState]]:
-    """The scene's own initial state: the robot's pose and every object loose where it starts."""
-    pose = tuple(float(v) for v in scene.robot.at)
-    objects = {b.name: ObjectState(float(b.at[0]), float(b.at[1])) for b in scene.objects}
-    return (pose[0], pose[1], pose[2]), objects
+    """The scene's own initial state: the robot's pose and every object where it starts (a
+    scene made for replanning may have the robot hold one)."""
+    x, y, h = (float(v) for v in scene.robot.at)
+    objects = {
+        b.name: ObjectState(x, y, True)
+        if getattr(b, "carried", False)
+        else ObjectState(float(b.at[0]), float(b.at[1]))
+        for b in scene.objects
+    }
+    return (x, y, h), objects

@@ -33,7 +33,8 @@ class RobotLimits:
     brake: float = 1000.0  #: b, braking deceleration, mm/s^2
     alpha: float = 180.0  #: top angular acceleration and deceleration, deg/s^2
     cycle: float = 0.1  #: eps, control cycle, s
-    grip_gap: float = 20.0  #: gap between the robot's front face and an object it grips, mm
+    grip_gap: float = 20.0  #: least gap between the robot's front face and an object it grips, mm
+    grip_reach: float = 200.0  #: farthest gap at which the gripper reaches an object, mm
 
     @property
     def omega_max_rad(self) -> float:

@@ -127,8 +127,9 @@ def slow_to_admissible(
     return np.where(creep, 0.0, v1), np.where(creep, 0.0, w1)
 
 
-#: slowest footprint speed worth commanding, mm/s
-MIN_CREEP = 1.0
+#: slowest footprint speed worth commanding, mm/s: slower only inches closer to an obstacle
+#: down to float rounding (escaping from one grows the admissible speed geometrically)
+MIN_CREEP = 1e-3
 
 
 def footprint_radius(side: float) -> float:

@@ -21,7 +21,7 @@ from .approach import Controller, goto_controller
 from .dwa import DWAConfig
 from .feasibility import flush_legs
 from .geometry import rects_array, square_discs_distance, square_rects_distance
-from .gripper import leave, pick_up
+from .gripper import approach_offset, leave, pick_up
 from .line import LineController
 from .log import CycleRecord, ReplanRecord, RunResult, StepRecord
 from .monitor import Monitor
@@ -54,7 +54,7 @@ class SupervisorConfig:
     substeps: int = 2  #: physics (and monitor) sub-steps per control cycle
     timeout_base: float = 60.0  #: every motion step may take this long, s ...
     timeout_factor: float = 8.0  #: ... plus this many times its length at v_max
-    place_reach: float = 25.0  #: Leave sets an object down at its planned spot this close, mm
+    place_tol: float = 25.0  #: Leave puts an object on its planned spot if this far aside, mm
     event_timeout: float = 20.0  #: a PickUp/Leave may wait this long (for a person to move), s
     block_time: float = 5.0  #: a person on the waypoint this long blocks the step, s
     settle_time: float = 2.0  #: stopped within tolerance this long counts as arrived, s
@@ -244,7 +244,11 @@ class Supervisor:
         heading: float | None = None
         if nxt is not None and nxt.primitive in ("PickUp", "Leave"):
             heading = 0.0
-            gx -= lim.grip_gap  # the gripper works grip_gap ahead: stop short of the object
+            # the object's spot at that moment: where it lies, or where the plan puts it down
+            name = nxt.args[0]
+            spot = (step if nxt.primitive == "PickUp" else nxt).objects[name]
+            plan_gap = spot.x - gx - w.half - w.object_sides[name] / 2
+            gx -= approach_offset(plan_gap, lim.grip_gap)
         elif nxt is not None and nxt.primitive == "Push":
             heading = step.pose[2]
         ctrl = goto_controller(w, (gx, gy), heading, self.monitor.rho, self.dwa)
@@ -323,7 +327,7 @@ class Supervisor:
                 transient = False
             else:
                 planned = step.objects[name]
-                why = leave(w, name, (planned.x, planned.y), cfg.place_reach)
+                why = leave(w, name, (planned.x, planned.y), cfg.place_tol)
                 transient = why is not None and why.startswith("a person")
             # the event takes one (stopped) cycle, then the next step starts
             self._cycle(brake_command(w.robot, w.limits))
