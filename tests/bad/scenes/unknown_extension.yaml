@@ -1,0 +1,1 @@
+workspace: {x: 0}
