@@ -11,7 +11,6 @@ controller chose: an arc that is not full braking must have its `arc_envelope` o
 from __future__ import annotations
 
 import math
-from typing import Any
 
 import numpy as np
 
@@ -125,10 +124,3 @@ class Monitor:
         """End the episodes of these kinds that were not flagged this time."""
         for key in [k for k in self._open if k[0] in kinds and k not in flagged]:
             del self._open[key]
-
-    def summary(self) -> dict[str, Any]:
-        return {
-            "checks": self.checks,
-            "violations": len(self.violations),
-            "min_distance": self.min_distance,
-        }
