@@ -147,8 +147,8 @@ def run_command(spec_path: Path, scene: Scene, *, plan_path: Path | None, consts
 
         animate_run(scene, result, animate_path)
     lines = [result.summary()]
-    lines.append(f"least distance to any obstacle: {result.min_distance:.1f} mm; "
-                 f"simulated time {result.sim_time:.1f} s; replans {len(result.replans)}")
+    lines.append(f"least distance to any obstacle while moving: {result.min_distance_moving:.1f} "
+                 f"mm (people may walk into a stopped robot: overall {result.min_distance:.1f} mm)")
     for v in result.violations[:10]:
         lines.append(f"safety violation: {v}")
     if result.message:
