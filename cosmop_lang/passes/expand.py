@@ -76,6 +76,11 @@ class Expander:
     def boolean(self, value: bool, span: Span | None) -> Node:
         return self.mk("bool", (), bool(value), span, "bool")
 
+    def element(self, name: str) -> Elem:
+        """The declared set element `name`, with its set and (for scene sets) its record."""
+        set_name = self.table.elements[name]
+        return Elem(name, set_name, self.table.sets[set_name].records.get(name))
+
     def type_of(self, node: Node) -> str:
         return self.types[id(node)]
 
@@ -139,8 +144,7 @@ class Expander:
         if name in t.members:
             return self.mk("member", (), (t.members[name], name), node.span, f"enum:{t.members[name]}")
         if name in t.elements:
-            set_name = t.elements[name]
-            return Elem(name, set_name, t.sets[set_name].records.get(name))
+            return self.element(name)
         if name in t.defs:
             d = t.defs[name]
             if d.params:
@@ -360,12 +364,7 @@ class Expander:
         domains: list[list[Elem]] = []
         for b in bindings:
             info = resolve_set(self.table, b.set)
-            domains.append([
-                Elem(e, info.name if b.set.literal is None else self.table.elements[e],
-                     self.table.sets[self.table.elements[e]].records.get(e)
-                     if e in self.table.elements else None)
-                for e in info.elements
-            ])
+            domains.append([self.element(e) for e in info.elements])
         parts: list[Node] = []
         labels: list[tuple[str, Node]] = []
         is_forall = node.op == "forall"

@@ -14,7 +14,7 @@ from typing import TYPE_CHECKING
 
 from ..check.symbols import EnumInfo, SymbolTable, VarInfo, resolve_set
 from ..ir import program as P
-from .expand import Elem, Expander
+from .expand import Expander
 
 if TYPE_CHECKING:
     from ..compiler import Constraint
@@ -60,9 +60,7 @@ def expand_primitives(table: SymbolTable, expander: Expander) -> list[Constraint
         for combo in primitive_instances(table, prim):
             env = {}
             for b, elem in zip(prim.bindings, combo):
-                set_name = table.elements.get(elem, "")
-                record = table.sets[set_name].records.get(elem) if set_name in table.sets else None
-                env[b.name] = Elem(elem, set_name, record)
+                env[b.name] = expander.element(elem)
             name = instance_name(prim, combo)
             body = expander.formula(prim.body, env, f"as the body of primitive `{prim.name}`")
             member = expander.mk("member", (), (ACTION_ENUM, name), prim.span, f"enum:{ACTION_ENUM}")
