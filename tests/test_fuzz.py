@@ -787,8 +787,6 @@ def test_the_toml_writer_round_trips_the_cleanup_scene() -> None:
 # known bugs the fuzzers found, pinned (strict: they fail loudly once fixed)
 
 
-@pytest.mark.xfail(strict=True, reason="bug: a whole number beyond float range in robot.limits "
-                   "crashes load_scene with OverflowError (exit 4 from check --scene)")
 def test_a_huge_whole_number_in_robot_limits_is_a_scene_error(work: Path) -> None:
     from cosmop_lang.errors import SceneError
     from cosmop_lang.scene.load import load_scene
@@ -801,8 +799,6 @@ def test_a_huge_whole_number_in_robot_limits_is_a_scene_error(work: Path) -> Non
         load_scene(path)
 
 
-@pytest.mark.xfail(strict=True, reason="bug: a whole number beyond float range in moving[].at "
-                   "crashes check --scene with exit 4 (OverflowError)")
 def test_a_huge_whole_number_in_a_moving_obstacle_is_a_scene_error(work: Path) -> None:
     path = work / "moving.json"
     data = {"workspace": {"x": 0, "y": 0, "l": 5000}, "agent": {"l": 400},

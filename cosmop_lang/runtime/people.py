@@ -76,6 +76,7 @@ class PersonSpec:
             float(m.radius),
             m.behaviour,
             float(m.heading),
+            float(m.park_until),
         )
 
 

@@ -31,11 +31,18 @@ _KEYWORDS = (
 #: Keywords of the specification language: never valid as names of scene entities.
 RESERVED: frozenset[str] = frozenset(_KEYWORDS.split())
 
-#: The behaviours a moving obstacle (a person, for the runtime) can follow.
-BEHAVIOURS: tuple[str, ...] = ("straight", "random", "crossing")
+#: The behaviours a moving obstacle (a person, for the runtime) can follow: those of
+#: `cosmop_lang.runtime.people` (kept apart so that loading a scene needs no numpy).
+BEHAVIOURS: tuple[str, ...] = ("straight", "random", "crossing", "parked")
 
-#: Runtime limits a robot may set, all positive.
-LIMITS: tuple[str, ...] = ("v_max", "omega_max", "accel", "brake", "cycle")
+#: Runtime limits a robot may set: the fields of `cosmop_lang.runtime.RobotLimits`.
+LIMITS: tuple[str, ...] = (
+    "v_max", "v_back", "omega_max", "accel", "brake", "alpha", "cycle", "grip_gap", "grip_reach"
+)
+#: Limits that may be 0 (no reversing, no gap, a gripper that reaches only what it touches).
+LIMITS_NON_NEGATIVE: frozenset[str] = frozenset({"v_back", "grip_gap", "grip_reach"})
+#: The paper's symbols, accepted for limits as `--limit` accepts them.
+LIMIT_ALIASES: dict[str, str] = {"A": "accel", "b": "brake", "eps": "cycle", "omega": "omega_max"}
 
 #: The file formats by extension.
 FORMATS: dict[str, str] = {".toml": "toml", ".json": "json"}
@@ -266,8 +273,17 @@ class _SceneReader:
         limits: dict[str, float] = {}
         if "limits" in t:
             lt = self.table(t["limits"], "robot.limits", "the robot's limits")
-            self.fields(lt, "robot.limits", "the robot's limits", (), LIMITS)
-            limits = {k: float(self.positive(v, f"robot.limits.{k}")) for k, v in lt.items()}
+            names = LIMITS + tuple(LIMIT_ALIASES)
+            self.fields(lt, "robot.limits", "the robot's limits", (), names)
+            for key, raw in lt.items():
+                name, where = LIMIT_ALIASES.get(key, key), f"robot.limits.{key}"
+                if name in limits:
+                    raise self.fail(where, f"{key!r} is another name of {name!r}, given already")
+                if name in LIMITS_NON_NEGATIVE:
+                    exact = self.number(raw, where, minimum=0)
+                else:
+                    exact = self.positive(raw, where)
+                limits[name] = self.real(exact, where)
         return Robot(at=(at[0], at[1], at[2]), limits=limits)
 
     def obstacle(self, t: Mapping[str, Any], where: str, name: str) -> Obstacle:
@@ -288,19 +304,28 @@ class _SceneReader:
         return Object(name=name, l=self.positive(t["l"], f"{where}.l"), at=(at[0], at[1]))
 
     def moving(self, t: Mapping[str, Any], where: str, name: str) -> MovingObstacle:
-        optional = ("name", "speed", "radius", "behaviour", "heading")
+        optional = ("name", "speed", "radius", "behaviour", "heading", "park_until")
         self.fields(t, where, "a moving obstacle", ("at",), optional)
         at = self.vector(t["at"], f"{where}.at", ("x", "y"))
         fields: dict[str, Any] = {}
-        if "speed" in t:
-            fields["speed"] = float(self.number(t["speed"], f"{where}.speed", minimum=0))
-        if "radius" in t:
-            fields["radius"] = float(self.positive(t["radius"], f"{where}.radius"))
-        if "heading" in t:
-            fields["heading"] = float(self.number(t["heading"], f"{where}.heading"))
+        for key in ("speed", "radius", "heading", "park_until"):
+            if key in t:
+                at_key = f"{where}.{key}"
+                if key == "radius":
+                    exact = self.positive(t[key], at_key)
+                else:
+                    exact = self.number(t[key], at_key, None if key == "heading" else 0)
+                fields[key] = self.real(exact, at_key)
         if "behaviour" in t:
             fields["behaviour"] = self.choice(t["behaviour"], f"{where}.behaviour", BEHAVIOURS)
-        return MovingObstacle(name=name, at=(float(at[0]), float(at[1])), **fields)
+        if "park_until" in t and fields.get("behaviour") != "parked":
+            raise self.fail(
+                f"{where}.park_until",
+                "only a parked moving obstacle has a park_until",
+                hint='add behaviour = "parked", or leave park_until out',
+            )
+        xy = (self.real(at[0], f"{where}.at[0] (x)"), self.real(at[1], f"{where}.at[1] (y)"))
+        return MovingObstacle(name=name, at=xy, **fields)
 
     # -- values ---------------------------------------------------------------------------
 
@@ -316,10 +341,24 @@ class _SceneReader:
             raise self.fail(where, f"expected a finite number, got {_describe(value)}")
         if isinstance(value, Decimal) and value and abs(value.adjusted()) > _EXPONENT_LIMIT:
             raise self.fail(where, f"number out of range (beyond 1e{_EXPONENT_LIMIT}), got {value}")
+        if isinstance(value, int) and abs(value) >= 10 ** (_EXPONENT_LIMIT + 1):
+            # as for decimals: no scene is that big, and the runtime's floats end near 1e308
+            digits = len(str(abs(value)))
+            raise self.fail(
+                where,
+                f"number out of range (beyond 1e{_EXPONENT_LIMIT}), got a {digits}-digit integer",
+            )
         exact = Fraction(str(value)) if isinstance(value, float) else Fraction(value)
         if minimum is not None and exact < minimum:
             raise self.fail(where, f"must be at least {minimum}, got {_describe(value)}")
         return exact
+
+    def real(self, exact: Fraction, where: str) -> float:
+        """A number the runtime simulates with, as a float (range-checked by `number`)."""
+        try:
+            return float(exact)
+        except OverflowError:  # a Fraction built in Python, not read from a file
+            raise self.fail(where, f"number out of range for a float, got {exact}") from None
 
     def positive(self, value: Any, where: str) -> Fraction:
         exact = self.number(value, where)
@@ -422,6 +461,9 @@ def scene_to_dict(scene: Scene) -> dict[str, Any]:
             }
             for h in scene.moving
         ]
+        for entry, h in zip(data["moving"], scene.moving):
+            if math.isfinite(h.park_until):
+                entry["park_until"] = _float(h.park_until)
     return data
 
 

@@ -6,6 +6,7 @@ evaluates scene fields exactly; the runtime converts to float where it simulates
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from fractions import Fraction
 
@@ -81,7 +82,8 @@ class Robot:
 
 @dataclass(frozen=True)
 class MovingObstacle:
-    """A person for the runtime: a disc moving with a behaviour (straight, random, crossing)."""
+    """A person for the runtime: a disc moving with a behaviour (straight, random, crossing,
+    or parked: standing still until `park_until` seconds, then walking straight)."""
 
     name: str
     at: tuple[float, float]
@@ -89,6 +91,7 @@ class MovingObstacle:
     radius: float = 250.0
     behaviour: str = "straight"
     heading: float = 0.0
+    park_until: float = math.inf
 
 
 @dataclass(frozen=True)
