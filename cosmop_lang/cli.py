@@ -7,18 +7,50 @@ becomes "internal error" (exit 4) without a traceback (set COSMOP_DEBUG=1 to see
 
 from __future__ import annotations
 
-import json
 import os
 import signal
 import sys
+import threading
+from typing import Any
+
+from . import exitcodes
+
+
+def _interrupted_while_starting(signum: int, frame: Any) -> None:
+    """Ctrl-C or SIGTERM before a command body runs (or after it): no solver yet, exit 3."""
+    sys.stderr.write("cosmopc: interrupted\n")
+    raise SystemExit(exitcodes.UNKNOWN)
+
+
+def _catch_start_up_signals() -> dict[int, Any]:
+    """Make SIGINT/SIGTERM end cosmopc with `cosmopc: interrupted`, exit 3, instead of a
+    KeyboardInterrupt traceback (or typer's silent 130); `guarded` takes over for the body.
+
+    Only where the handlers are still Python's defaults and only in the main thread, so an
+    application that imports this module keeps its own. Returns the handlers replaced.
+    """
+    if threading.current_thread() is not threading.main_thread():
+        return {}
+    defaults = {signal.SIGINT: signal.default_int_handler, signal.SIGTERM: signal.SIG_DFL}
+    replaced = {}
+    for sig, default in defaults.items():
+        if signal.getsignal(sig) is default:
+            replaced[sig] = signal.signal(sig, _interrupted_while_starting)
+    return replaced
+
+
+# importing typer and the commands is most of cosmopc's start-up: a Ctrl-C then must be as
+# clean as later (the handlers are put back at the end of this module; `main` sets them again)
+_IMPORT_HANDLERS = _catch_start_up_signals()
+
+import json
 from collections.abc import Callable
 from enum import Enum
 from pathlib import Path
-from typing import Any, ClassVar
+from typing import ClassVar
 
 import typer
 
-from . import exitcodes
 from .errors import CosmopError, UsageError
 
 app = typer.Typer(
@@ -68,9 +100,16 @@ def guarded(fn: Callable[[], int]) -> None:
     def on_term(signum: int, frame: Any) -> None:
         raise KeyboardInterrupt
 
+    # during the body, both signals are a KeyboardInterrupt, handled below; before and after
+    # it (and while an error is shown) the handlers of `main` are in force
     previous = signal.signal(signal.SIGTERM, on_term)
+    previous_int = signal.signal(signal.SIGINT, signal.default_int_handler)
     try:
-        code = run_deep(fn)
+        try:
+            code = run_deep(fn)
+        finally:
+            signal.signal(signal.SIGTERM, previous)
+            signal.signal(signal.SIGINT, previous_int)
     except CosmopError as e:
         _err(str(e))
         code = Outcome.for_error(e)
@@ -97,8 +136,6 @@ def guarded(fn: Callable[[], int]) -> None:
         _err(f"internal error: {type(e).__name__}: {e}\n(this is a bug in cosmop-lang; "
              "set COSMOP_DEBUG=1 for a traceback and report it)")
         code = exitcodes.INTERNAL
-    finally:
-        signal.signal(signal.SIGTERM, previous)
     raise typer.Exit(code)
 
 
@@ -397,9 +434,23 @@ def example(
     guarded(body)
 
 
+if __name__ != "__main__":  # imported, not run: give the importer its handlers back
+    for _sig, _handler in _IMPORT_HANDLERS.items():
+        signal.signal(_sig, _handler)
+
+
 def main() -> None:
-    """Console-script entry point."""
-    app()
+    """Console-script entry point: every way out, Ctrl-C at any moment included, is an exit code
+    of the table and never a traceback."""
+    _catch_start_up_signals()
+    try:
+        app()
+    except KeyboardInterrupt:  # one that got past `guarded` and the start-up handlers
+        from . import procs
+
+        procs.kill_all()
+        _err("cosmopc: interrupted")
+        sys.exit(exitcodes.UNKNOWN)
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -1,38 +1,49 @@
 """Every solver subprocess cosmop-lang starts, so that none outlives an interrupt or a timeout.
 
 Backends that start processes `register` them and `unregister` them when done; `kill_all`
-ends whatever is still running (on Ctrl-C, SIGTERM and at exit).
+ends whatever is still running (on Ctrl-C, SIGTERM and at exit). A process registered with
+`group=True` leads its own process group (it was started in a new session), and the whole group
+is killed: the portfolio's workers and the solver binaries they start.
 """
 
 from __future__ import annotations
 
 import atexit
+import os
+import signal
 import subprocess
 import threading
 from typing import Any
 
 _LOCK = threading.Lock()
-_LIVE: set[Any] = set()
+#: tracked process -> kill its whole process group too
+_LIVE: dict[Any, bool] = {}
 
 
-def register(proc: Any) -> None:
-    """Track a `subprocess.Popen` or `multiprocessing.Process`."""
+def register(proc: Any, *, group: bool = False) -> None:
+    """Track a `subprocess.Popen` or `multiprocessing.Process` (and its group if `group`)."""
     with _LOCK:
-        _LIVE.add(proc)
+        _LIVE[proc] = group
 
 
 def unregister(proc: Any) -> None:
     with _LOCK:
-        _LIVE.discard(proc)
+        _LIVE.pop(proc, None)
 
 
 def kill_all() -> None:
-    """Kill every tracked process that is still running."""
+    """Kill every tracked process that is still running (and the groups of group leaders)."""
     with _LOCK:
-        live = list(_LIVE)
+        live = list(_LIVE.items())
         _LIVE.clear()
-    for proc in live:
+    for proc, group in live:
         try:
+            if group:
+                # the group outlives its leader: kill it even if the leader has exited
+                try:
+                    os.killpg(proc.pid, signal.SIGKILL)
+                except (ProcessLookupError, PermissionError):
+                    pass
             if isinstance(proc, subprocess.Popen):
                 if proc.poll() is None:
                     proc.kill()

@@ -192,12 +192,12 @@ class Run:
 def start() -> Iterator:
     runs: list[Run] = []
 
-    def launch(*args: str | Path) -> Run:
+    def launch(*args: str | Path, python: tuple[str, ...] = ()) -> Run:
         env = dict(os.environ)
         env["PYTHONPATH"] = str(ROOT) + os.pathsep + env.get("PYTHONPATH", "")
         env.pop("COSMOP_DEBUG", None)
         process = subprocess.Popen(
-            [sys.executable, "-m", "cosmop_lang.cli", *map(str, args)],
+            [sys.executable, *python, "-m", "cosmop_lang.cli", *map(str, args)],
             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env,
             start_new_session=True,  # its own group, as a shell job would be
         )
@@ -282,16 +282,11 @@ def _backend(name: str, *marks) -> object:
     return pytest.param(name, id=name.replace(" ", "_"), marks=[skip, *marks])
 
 
-PORTFOLIO_LEAVES_WORKERS = pytest.mark.xfail(
-    strict=True, raises=AssertionError,
-    reason="bug: on SIGINT/SIGTERM the portfolio's worker processes (own sessions, never "
-    "registered with procs) and their yices-smt2 keep running after cosmopc exits")
-
 BACKENDS = [
     _backend("z3"),
     _backend("smtlib:z3 -in"),
     _backend("yices"),
-    _backend("portfolio", PORTFOLIO_LEAVES_WORKERS),
+    _backend("portfolio"),
 ]
 
 
@@ -358,10 +353,6 @@ def test_cvc5_without_a_timeout_ends_on_sigint(backend: str, start, hard_spec: P
 
 
 @pytest.mark.skipif(not installed("pysmt:yices"), reason="backend pysmt:yices is not installed")
-@pytest.mark.xfail(strict=True, raises=AssertionError,
-                   reason="bug: with pysmt:yices, SIGINT/SIGTERM during a check "
-                   "prints `cosmopc: interrupted` and then the process dies of SIGSEGV (-11) "
-                   "while exiting, the check thread still inside libyices")
 @pytest.mark.parametrize("sig", SIGNALS_SLOW_TERM)
 def test_pysmt_yices_ends_cleanly_on_a_signal(sig: signal.Signals, start, hard_spec: Path,
                                               solving_cpu: float) -> None:
@@ -379,14 +370,18 @@ def test_pysmt_z3_ends_cleanly_on_sigterm(start, hard_spec: Path, solving_cpu: f
     assert_ended_cleanly(run, "SIGTERM to cosmopc (pysmt:z3)")
 
 
-@pytest.mark.xfail(strict=True, raises=AssertionError,
-                   reason="bug: SIGINT while cosmopc is still starting (importing, "
-                   "before the command body runs) prints a KeyboardInterrupt traceback and exits "
-                   "1 or -2 (or 130 without a message), not 3 with `cosmopc: interrupted`")
 def test_sigint_during_start_up_is_clean(start, hard_spec: Path) -> None:
+    """Ctrl-C while cosmopc imports and parses its arguments. The delays count from the moment
+    cli.py starts to run (seen in `-X importtime`'s report of its first import): before that,
+    Python itself is starting (site, runpy), where no program can catch a Ctrl-C, and a loaded
+    machine can stretch that past any fixed delay."""
     outcomes = []
-    for delay in (0.05, 0.1, 0.2, 0.4):
-        run = start("solve", hard_spec, "--backend", "z3")
+    for delay in (0.02, 0.05, 0.1, 0.2, 0.4):
+        run = start("solve", hard_spec, "--backend", "z3", python=("-X", "importtime"))
+        assert run.process.stderr is not None
+        for line in run.process.stderr:
+            if line.rstrip().endswith("| cosmop_lang.exitcodes"):
+                break
         time.sleep(delay)
         run.process.send_signal(signal.SIGINT)
         assert run.wait_exit(GRACE)

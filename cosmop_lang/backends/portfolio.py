@@ -4,8 +4,9 @@ Each check starts one worker process per member (`python -m cosmop_lang.backends
 its own session, so no `__main__` guard is needed in the caller) on everything added so far; the
 first definite answer (sat/unsat) wins, its name is kept as `winner` (on the session and the
 result) and every worker is killed with its whole process group, so solver binaries started by
-`smtlib:` members go too. Sessions keep the text and re-solve from scratch per check: incremental in
-behaviour, not in cost.
+`smtlib:` members go too. Workers are registered with `procs`, so Ctrl-C, SIGTERM and the exit
+end them too, and a worker whose parent is gone ends itself. Sessions keep the text and re-solve
+from scratch per check: incremental in behaviour, not in cost.
 """
 
 from __future__ import annotations
@@ -17,11 +18,13 @@ import signal
 import subprocess
 import sys
 import tempfile
+import threading
 import time
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
+from .. import procs
 from ..errors import BackendError, CosmopError, UsageError
 from .base import Backend, CheckResult, Session, Sort, Value
 from .smtlib_text import bare
@@ -167,6 +170,9 @@ def _start_worker(name: str, job: tuple) -> tuple[subprocess.Popen[bytes], Any]:
     except OSError as exc:
         errors.close()
         raise BackendError(f"portfolio: cannot start a worker for {name}: {exc}") from exc
+    # its own session is out of reach of a terminal's Ctrl-C and of our exit: Ctrl-C, SIGTERM
+    # and the exit kill it (and its solver children) through procs
+    procs.register(process, group=True)
     assert process.stdin is not None
     try:
         process.stdin.write(pickle.dumps(job))
@@ -199,6 +205,7 @@ def _kill_group(process: subprocess.Popen[bytes]) -> None:
     if process.poll() is None:
         process.kill()
     process.wait()
+    procs.unregister(process)
     if process.stdout is not None:
         process.stdout.close()
 
@@ -224,8 +231,42 @@ def solve_job(name: str, job: tuple) -> dict[str, Any]:
     return answer
 
 
+def _die_with_parent(member: str) -> None:
+    """End this worker and its solver children once the process that started it is gone.
+
+    The parent kills its workers itself; this covers a parent killed outright (SIGKILL, the
+    OOM killer). A watcher thread kills the worker's process group, solver binaries included.
+    A member that solves in this process (z3, cvc5, pysmt) has no children but may hold the
+    interpreter for a whole check (cvc5), so there the kernel kills the worker instead (Linux
+    `PR_SET_PDEATHSIG`; it would orphan a binary member's solver, which the watcher reaches).
+    """
+    from .registry import get_backend
+    from .smtlib_pipe import SmtLibBackend
+
+    parent = os.getppid()
+    try:
+        in_process = not isinstance(get_backend(member), SmtLibBackend)
+    except CosmopError:
+        in_process = False  # an unknown member: the job's own error says so
+    if in_process:
+        try:
+            import ctypes
+
+            ctypes.CDLL(None, use_errno=True).prctl(1, signal.SIGKILL)  # PR_SET_PDEATHSIG
+        except (OSError, AttributeError):
+            pass  # not Linux: the watcher alone
+
+    def watch() -> None:
+        while os.getppid() == parent:
+            time.sleep(0.2)
+        os.killpg(0, signal.SIGKILL)
+
+    threading.Thread(target=watch, name="cosmop-parent-watch", daemon=True).start()
+
+
 def _worker_main() -> None:
     """Read a pickled job on stdin, write the pickled answer on stdout (and nothing else there)."""
+    _die_with_parent(sys.argv[1])
     answer_stream = os.fdopen(os.dup(1), "wb")
     os.dup2(2, 1)  # whatever a solver library prints goes to stderr, not into the answer
     job = pickle.loads(sys.stdin.buffer.read())

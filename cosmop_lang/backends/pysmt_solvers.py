@@ -92,6 +92,8 @@ class PysmtSession(Session):
         self._assertions: list[Any] = []
         self._symbols: dict[str, Any] = {}
         self._solver = self._new_solver()
+        if solver == "yices":
+            _yices_session_opened()
         self._broken = False  # an interrupted yices context is rebuilt before further use
         self._last: str | None = None
         self._assumed: list[str] = []
@@ -233,12 +235,51 @@ class PysmtSession(Session):
         if self._solver is not None:
             self._solver.exit()
             self._solver = None
+            if self._solver_name == "yices":
+                _yices_session_closed()
 
     def _symbol(self, name: str) -> Any:
         try:
             return self._symbols[bare(name)]
         except KeyError:
             raise BackendError(f"symbol {name!r} was never declared in this session") from None
+
+
+# pysmt frees the whole of libyices at exit (`atexit` -> `yices_exit`). After a Ctrl-C the check
+# can still be running on the pipeline thread, and freeing the library under it is a SIGSEGV on
+# the way out. Our own exit hook frees it only when no pysmt:yices session is open.
+_yices_lock = threading.Lock()
+_yices_open_sessions = 0
+#: pysmt's own exit hook, once ours has taken its place
+_pysmt_yices_cleanup: Callable[[], None] | None = None
+
+
+def _yices_session_opened() -> None:
+    global _yices_open_sessions, _pysmt_yices_cleanup
+    with _yices_lock:
+        _yices_open_sessions += 1
+        if _pysmt_yices_cleanup is None:
+            import atexit
+
+            import pysmt.solvers.yices as pysmt_yices
+
+            _pysmt_yices_cleanup = pysmt_yices.cleanup
+            atexit.unregister(pysmt_yices.cleanup)
+            atexit.register(_exit_yices)
+
+
+def _yices_session_closed() -> None:
+    global _yices_open_sessions
+    with _yices_lock:
+        _yices_open_sessions -= 1
+
+
+def _exit_yices() -> None:
+    """pysmt's exit hook, skipped while a session may still be inside libyices."""
+    with _yices_lock:
+        if _yices_open_sessions > 0 or _pysmt_yices_cleanup is None:
+            return  # the process is ending: leaving the library allocated costs nothing
+    _pysmt_yices_cleanup()
 
 
 def _z3_core(solver: Any) -> list[str]:
