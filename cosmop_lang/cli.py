@@ -96,6 +96,9 @@ def _err(text: str) -> None:
 def guarded(fn: Callable[[], int]) -> None:
     """Run a command body; render errors; exit with the policy's code."""
     from .deep import run_deep
+    from .syntax.numbers import allow_long_int_text
+
+    allow_long_int_text()
 
     def on_term(signum: int, frame: Any) -> None:
         raise KeyboardInterrupt
@@ -133,9 +136,15 @@ def guarded(fn: Callable[[], int]) -> None:
     except Exception as e:
         if os.environ.get("COSMOP_DEBUG"):
             raise
-        _err(f"internal error: {type(e).__name__}: {e}\n(this is a bug in cosmop-lang; "
-             "set COSMOP_DEBUG=1 for a traceback and report it)")
-        code = exitcodes.INTERNAL
+        if isinstance(e, ValueError) and "integer string conversion" in str(e):
+            # the encoding multiplies the spec's numbers: one past what Python converts
+            _err(f"error: a number in the encoding has more than "
+                 f"{sys.get_int_max_str_digits()} digits (resource limit)")
+            code = exitcodes.UNKNOWN
+        else:
+            _err(f"internal error: {type(e).__name__}: {e}\n(this is a bug in cosmop-lang; "
+                 "set COSMOP_DEBUG=1 for a traceback and report it)")
+            code = exitcodes.INTERNAL
     raise typer.Exit(code)
 
 
@@ -150,6 +159,7 @@ def _load(spec: Path, scene: Path | None, consts: list[str] | None = None):
 
     from .compiler import load_program
     from .source import Source
+    from .syntax.numbers import NumberTooLarge, parse_exact
 
     scene_obj = None
     if scene is not None:
@@ -162,8 +172,10 @@ def _load(spec: Path, scene: Path | None, consts: list[str] | None = None):
         try:
             if not sep:
                 raise ValueError
-            values[name.strip()] = Fraction(text.strip())
-        except (ValueError, ZeroDivisionError):
+            values[name.strip()] = parse_exact(text)
+        except NumberTooLarge as e:
+            raise UsageError(f"--const {name.strip()}: {e}") from None
+        except ValueError:
             raise UsageError(f"--const takes NAME=NUMBER, not {item!r}") from None
     return load_program(Source.from_file(spec), scene_obj, values)
 

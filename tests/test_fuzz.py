@@ -221,19 +221,9 @@ def run_spec_commands(target: str, spec: Path, scene: Path | None = None) -> lis
     calls = []
     for command, args in commands.items():
         call = run_in_process(target, *args)
-        if is_known_spec_bug(call):
-            FIGURES.known[target] += 1
-            return calls
         assert_well_behaved(call, command, files)
         calls.append(call)
     return calls
-
-
-def is_known_spec_bug(call: Call) -> bool:
-    """Bug (pinned below): a number past 4300 digits is an internal error, Python's int/str
-    conversion limit (`Exceeds the limit (4300 digits) for integer string conversion`)."""
-    return call.exit_code == 4 and "Exceeds the limit (4300 digits) for integer string" \
-        in call.stderr
 
 
 # ---------------------------------------------------------------------------------------------
@@ -841,10 +831,6 @@ def test_a_malformed_plan_step_error_names_the_plan_file(work: Path) -> None:
     assert call.stderr.startswith(f"{path}: error: plan[0]: expected a table")
 
 
-@pytest.mark.xfail(strict=True, raises=AssertionError, reason="bug: a number literal of more "
-                   "than 4300 digits (integer, or decimal digits) is an internal error, exit 4, "
-                   "in check, compile and solve: `Exceeds the limit (4300 digits) for integer "
-                   "string conversion`")
 @pytest.mark.parametrize("literal", ["1" + "0" * 4300, "0." + "0" * 4400 + "1"],
                          ids=["integer", "decimal"])
 def test_a_number_literal_past_4300_digits_is_not_an_internal_error(literal: str,
@@ -857,9 +843,6 @@ def test_a_number_literal_past_4300_digits_is_not_an_internal_error(literal: str
         assert_well_behaved(call, command, [spec])
 
 
-@pytest.mark.xfail(strict=True, raises=AssertionError, reason="bug: a constant whose exact value "
-                   "has more than 4300 digits passes check but is an internal error (exit 4) in "
-                   "compile and solve, where SMT-LIB prints it")
 def test_a_constant_past_4300_digits_is_not_an_internal_error(work: Path) -> None:
     lines = ["const A0 = 10000000000"] + [f"const A{i} = A{i - 1} * A{i - 1}"
                                           for i in range(1, 11)]  # A10 = 10^10240
@@ -871,9 +854,6 @@ def test_a_constant_past_4300_digits_is_not_an_internal_error(work: Path) -> Non
         assert_well_behaved(call, command, [spec])
 
 
-@pytest.mark.xfail(strict=True, raises=AssertionError, reason="bug: --const NAME=1e99999999 "
-                   "builds the exact number 10**99999999 (no exponent limit, unlike scene files), "
-                   "so `check` runs for minutes instead of refusing it")
 def test_a_huge_exponent_in_const_is_refused_quickly() -> None:
     import subprocess
 
@@ -883,4 +863,6 @@ def test_a_huge_exponent_in_const_is_refused_quickly() -> None:
     except subprocess.TimeoutExpired:
         raise AssertionError("cosmopc check --const clearance=1e99999999 ran past 15 s") \
             from None
-    assert result.exit_code in (0, 2) and "Traceback" not in result.stderr
+    assert result.exit_code == 2 and "Traceback" not in result.stderr
+    assert result.stderr.startswith("error: --const clearance: 1e99999999 has more than"), \
+        result.stderr

@@ -194,3 +194,71 @@ def test_a_max_terms_above_the_size_changes_nothing(growing_spec: Path) -> None:
     limited = run_cli("compile", growing_spec, "--bound", "20", "--max-terms", "1000000")
     assert plain.exit_code == limited.exit_code == 0
     assert plain.stdout == limited.stdout
+
+
+# ---------------------------------------------------------------------------------------------
+# exact numbers (cosmop_lang.syntax.numbers): bounded, so none takes minutes to build or print
+
+
+def test_a_number_literal_past_max_digits_is_a_located_error(tmp_path: Path) -> None:
+    from cosmop_lang.syntax.numbers import MAX_DIGITS
+
+    spec = tmp_path / "long.cltl"
+    spec.write_text(f"var r: real\nspec r <= 0.{'3' * MAX_DIGITS}\n", encoding="utf-8")
+    result = run_cli("check", spec)
+    assert result.exit_code == 2
+    assert result.stderr.startswith(f"{spec}:2:11: error: this number has more than "
+                                    f"{MAX_DIGITS} digits")
+
+
+def test_a_constant_that_doubles_its_digits_is_stopped_where_it_passes_the_limit(
+        tmp_path: Path) -> None:
+    """A30 = 10**(10 * 2**30) would take forever; the first fold past the limit is the error."""
+    lines = ["const A0 = 10000000000"] + [f"const A{i} = A{i - 1} * A{i - 1}"
+                                          for i in range(1, 31)]
+    spec = tmp_path / "doubling.cltl"
+    spec.write_text("\n".join([*lines, "var c: int", "spec c <= A30", ""]), encoding="utf-8")
+    started = time.monotonic()
+    result = run_cli("check", spec)
+    assert time.monotonic() - started < 10
+    assert result.exit_code == 2
+    assert result.stderr.startswith(f"{spec}:15:13: error: the exact value of `A13 * A13` has "
+                                    "more than 100000 digits")
+
+
+@pytest.mark.parametrize(("text", "value"), [
+    ("12", "12"), ("-2.5", "-5/2"), (".5", "1/2"), ("5.", "5"), ("1e3", "1000"),
+    ("2.5E-3", "1/400"), ("1/3", "1/3"), (" -3/4 ", "-3/4"), ("0e99999999999", "0"),
+])
+def test_parse_exact_reads_decimals_exponents_and_ratios(text: str, value: str) -> None:
+    from fractions import Fraction
+
+    from cosmop_lang.syntax.numbers import parse_exact
+
+    assert parse_exact(text) == Fraction(value)
+
+
+@pytest.mark.parametrize("text", ["", ".", "e3", "1e", "inf", "nan", "1/0", "3/-4", "1.5/2"])
+def test_parse_exact_refuses_what_is_not_a_number(text: str) -> None:
+    from cosmop_lang.syntax.numbers import NumberTooLarge, parse_exact
+
+    with pytest.raises(ValueError) as info:
+        parse_exact(text)
+    assert not isinstance(info.value, NumberTooLarge)
+
+
+@pytest.mark.parametrize("text", ["1e99999999", "1e100000", "1e-100001", "7" * 100_001,
+                                  "1/" + "7" * 100_001, "1e" + "9" * 5000])
+def test_parse_exact_refuses_huge_numbers_before_building_them(text: str) -> None:
+    from cosmop_lang.syntax.numbers import NumberTooLarge, parse_exact
+
+    started = time.monotonic()
+    with pytest.raises(NumberTooLarge):
+        parse_exact(text)
+    assert time.monotonic() - started < 0.5
+
+
+def test_parse_exact_reads_numbers_past_pythons_4300_digits_whatever_the_limit() -> None:
+    from cosmop_lang.syntax.numbers import parse_exact
+
+    assert parse_exact("1" + "0" * 5000) == 10**5000

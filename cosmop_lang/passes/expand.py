@@ -17,10 +17,11 @@ from typing import Any
 
 from ..check import types as T
 from ..check.symbols import SymbolTable, VarInfo, resolve_set, suggest
-from ..errors import NameError_, TypeError_, UsageError
+from ..errors import InputError, NameError_, TypeError_, UsageError
 from ..ir import program as P
 from ..ir.nodes import BINARY_TEMPORAL, UNARY_TEMPORAL, Interner, Node, walk_postorder
 from ..source import Span
+from ..syntax.numbers import MAX_DIGITS, too_large
 
 Value = Any  # a core Node, an Elem, or a Rec
 
@@ -71,6 +72,9 @@ class Expander:
 
     def num(self, value: Fraction, span: Span | None) -> Node:
         value = Fraction(value)
+        if too_large(value):  # checked at each fold: `A * A` chains stop here, not in bignums
+            raise InputError(f"the exact value of {T.text_of(span)} has more than {MAX_DIGITS} "
+                             "digits, more than cosmop-lang computes with", span)
         return self.mk("num", (), value, span, "int" if value.denominator == 1 else "real")
 
     def boolean(self, value: bool, span: Span | None) -> Node:

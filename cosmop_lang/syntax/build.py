@@ -7,15 +7,15 @@ names are rejected here, because Lark's contextual lexer would accept them where
 
 from __future__ import annotations
 
-from fractions import Fraction
 from typing import Any
 
 from lark import Token, Tree
 
-from ..errors import SyntaxError_
+from ..errors import InputError, SyntaxError_
 from ..ir import program as P
 from ..ir.nodes import Node
 from ..source import Source, Span
+from .numbers import MAX_DIGITS, NumberTooLarge, parse_exact
 from .parser import KEYWORDS, parse_tree
 
 _WORD_OPS = {
@@ -182,7 +182,13 @@ class _Builder:
             text, nspan = self.name(tree)
             return Node("name", (), text, nspan)
         if kind == "number":
-            return Node("num", (), Fraction(str(ch[0])), span)
+            try:
+                value = parse_exact(str(ch[0]))
+            except NumberTooLarge:
+                raise InputError(
+                    f"this number has more than {MAX_DIGITS} digits, more than cosmop-lang "
+                    "computes with exactly", span) from None
+            return Node("num", (), value, span)
         if kind == "true":
             return Node("bool", (), True, span)
         if kind == "false":
