@@ -664,19 +664,6 @@ def random_plan_file(rng: random.Random, plan: dict[str, Any]) -> bytes:
     return bytes(rng.randrange(256) for _ in range(rng.randint(0, 64)))
 
 
-def _known_plan_bug(call: Call) -> str | None:
-    """The signature of a known plot --plan bug in this call, if any."""
-    first = call.stderr.splitlines()[0] if call.stderr else ""
-    if call.exit_code == 4 and re.match(r"internal error: (OverflowError|ValueError): (cannot "
-                                        r"convert float|int too large to convert to float"
-                                        r"|integer division result too large|math domain "
-                                        r"error)", first):
-        return "a pose beyond float range (inf, NaN, 1e999, 10**400) crashes plot"
-    if call.exit_code == 2 and re.match(r"error: (plan\[|objects\.)", first):
-        return "plan step errors do not name the file"
-    return None
-
-
 @pytest.mark.parametrize("n", examples_for(40))
 def test_random_plan_files_plot_or_fail_cleanly(n: int, work: Path,
                                                 good_plan: dict[str, Any]) -> None:
@@ -688,9 +675,6 @@ def test_random_plan_files_plot_or_fail_cleanly(n: int, work: Path,
         path.write_bytes(random_plan_file(random.Random(seed), good_plan))
         call = run_in_process("random plans", "plot", CLEANUP_TASK, "--scene", CLEANUP_SCENE,
                               "--plan", path, "-o", out)
-        if _known_plan_bug(call):
-            FIGURES.known["random plans"] += 1
-            return
         assert_well_behaved(call, "plot", [CLEANUP_TASK, CLEANUP_SCENE, path, out])
 
     for_each_seed(n, run)
@@ -799,9 +783,6 @@ def test_a_huge_whole_number_in_a_moving_obstacle_is_a_scene_error(work: Path) -
     assert call.stderr.startswith(f"{path}: error: moving[0].at")
 
 
-@pytest.mark.xfail(strict=True, reason="bug: a pose beyond float range in a plan file (1e999, NaN, "
-                   "-Infinity, a 401-digit integer, the string \"1e999\", an infinite heading) "
-                   "crashes plot --plan with exit 4 (OverflowError / ValueError)")
 @pytest.mark.parametrize("pose", ["[1e999, -500, 0]", "[NaN, -500, 0]", "[-Infinity, -500, 0]",
                                   f"[1{'0' * 400}, -500, 0]", '["1e999", -500, 0]',
                                   "[-2000, -500, Infinity]"],
@@ -820,8 +801,6 @@ def test_a_non_finite_pose_in_a_plan_is_a_plan_error(pose: str, work: Path,
     assert call.stderr.startswith(f"{path}: error: plan[0].pose")
 
 
-@pytest.mark.xfail(strict=True, reason="bug: errors about a plan's steps lack the file: "
-                   "`error: plan[0]: ...` instead of `PLAN: error: plan[0]: ...`")
 def test_a_malformed_plan_step_error_names_the_plan_file(work: Path) -> None:
     path = work / "step.json"
     path.write_text('{"plan": [1]}', encoding="utf-8")

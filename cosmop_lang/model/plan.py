@@ -7,6 +7,11 @@ robot state `x`, `y`, `heading`; objects from `bx`, `by` and `carried` indexed b
 from __future__ import annotations
 
 import json
+import math
+import sys
+from collections.abc import Mapping, Sequence
+from decimal import Decimal
+from fractions import Fraction
 from pathlib import Path
 from typing import Any
 
@@ -103,7 +108,8 @@ def plot_program_plan(program: Any, trace: Trace, plan: list[dict[str, Any]], pa
 
 
 def read_plan_steps(path: Path) -> list[dict[str, Any]]:
-    """The steps of a plan file written by `solve --plan-out` (a PlanError if malformed)."""
+    """The steps of a plan file written by `solve --plan-out`, checked by `check_plan_steps`
+    (a PlanError naming the file if malformed)."""
     from ..errors import PlanError
     from ..source import Source
 
@@ -113,7 +119,84 @@ def read_plan_steps(path: Path) -> list[dict[str, Any]]:
     except json.JSONDecodeError as e:
         raise PlanError(f"not valid JSON: {e.msg} (line {e.lineno}, column {e.colno})",
                         path=str(path)) from None
+    except ValueError:  # Python's int/str limit, in a number of thousands of digits
+        raise PlanError(f"not valid JSON: a number of more than {sys.get_int_max_str_digits()} "
+                        "digits", path=str(path)) from None
+    except RecursionError:
+        raise PlanError("not valid JSON: nested too deeply", path=str(path)) from None
     steps = data.get("plan") if isinstance(data, dict) else None
     if not isinstance(steps, list):
         raise PlanError("expected a JSON object with a list `plan`", path=str(path))
-    return steps
+    return check_plan_steps(steps, path=str(path))
+
+
+def check_plan_steps(plan: Sequence[Any], path: str | None = None) -> list[dict[str, Any]]:
+    """Each entry of a plan checked and its numbers made floats: `{"step": int, "primitive":
+    str, "pose": (x, y, heading), "objects": {name: {"x": x, "y": y, "carried": bool}}}`.
+
+    A `PlanError` (naming `path`, the plan file, if given) for anything else: `plan[K]...` says
+    where. Numbers are JSON numbers or the fraction strings `n/d` a solver's reals give, finite
+    and within float range.
+    """
+    return [_check_step(i, entry, path) for i, entry in enumerate(plan)]
+
+
+def _check_step(index: int, entry: Any, path: str | None) -> dict[str, Any]:
+    from ..errors import PlanError
+
+    where = f"plan[{index}]"
+    if not isinstance(entry, Mapping):
+        raise PlanError(f"{where}: expected a table with step, primitive and pose", path=path)
+    pose = entry.get("pose")
+    if not isinstance(pose, (list, tuple)) or len(pose) != 3:
+        raise PlanError(f"{where}.pose: expected 3 numbers [x, y, heading], got {_shown(pose)}",
+                        path=path)
+    primitive = entry.get("primitive")
+    if not isinstance(primitive, str) or not primitive:
+        raise PlanError(f"{where}.primitive: expected a primitive's name, got {_shown(primitive)}",
+                        path=path)
+    step = entry.get("step", index + 1)
+    if isinstance(step, bool) or not isinstance(step, int):
+        raise PlanError(f"{where}.step: expected a whole number, got {_shown(step)}", path=path)
+    objects = entry.get("objects") or {}
+    if not isinstance(objects, Mapping):
+        raise PlanError(f"{where}.objects: expected a table of objects, got {_shown(objects)}",
+                        path=path)
+    xyz = tuple(_plan_number(v, f"{where}.pose[{i}]", path) for i, v in enumerate(pose))
+    states = {}
+    for name, state in objects.items():
+        at = f"{where}.objects.{name}"
+        if not isinstance(state, Mapping):
+            raise PlanError(f"{at}: expected a table with x, y and carried, got {_shown(state)}",
+                            path=path)
+        carried = state.get("carried", False)
+        if not isinstance(carried, bool):
+            raise PlanError(f"{at}.carried: expected true or false, got {_shown(carried)}",
+                            path=path)
+        states[name] = {"x": _plan_number(state.get("x"), f"{at}.x", path),
+                        "y": _plan_number(state.get("y"), f"{at}.y", path), "carried": carried}
+    return {"step": step, "primitive": primitive, "pose": xyz, "objects": states}
+
+
+def _plan_number(value: Any, where: str, path: str | None) -> float:
+    """A finite float from a JSON number or a number string (`n/d`, `2.5`)."""
+    from ..errors import PlanError
+    from ..syntax.numbers import NumberTooLarge, parse_exact
+
+    if isinstance(value, bool) or not isinstance(value, (int, float, Fraction, Decimal, str)):
+        raise PlanError(f"{where}: expected a number, got {_shown(value)}", path=path)
+    try:
+        number = float(parse_exact(value) if isinstance(value, str) else value)
+    except (OverflowError, NumberTooLarge):
+        number = math.inf
+    except ValueError:
+        raise PlanError(f"{where}: expected a number, got {_shown(value)}", path=path) from None
+    if not math.isfinite(number):
+        raise PlanError(f"{where}: expected a finite number, got {_shown(value)}", path=path)
+    return number
+
+
+def _shown(value: Any) -> str:
+    """`repr(value)`, shortened: a plan may hold a number of 400 digits."""
+    text = repr(value)
+    return text if len(text) <= 60 else f"{text[:40]}...{text[-12:]} ({len(text)} characters)"

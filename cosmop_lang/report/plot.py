@@ -10,12 +10,10 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping, Sequence
-from decimal import Decimal
-from fractions import Fraction
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from ..errors import FileError, PlanError, UsageError
+from ..errors import FileError, UsageError
 from ..scene.model import Door, Obstacle, Scene
 
 if TYPE_CHECKING:
@@ -51,8 +49,10 @@ def plot_plan(scene: Scene, plan: Sequence[Mapping[str, Any]], out_path: str | P
     "objects": {"b1": {"x": .., "y": .., "carried": false}}}`, the action that leads from pose
     k (the scene's start for k = 1) to the pose it gives.
     """
+    from ..model.plan import check_plan_steps
+
     out = _check_out_path(out_path)
-    steps = [_read_step(i, entry) for i, entry in enumerate(plan)]
+    steps = check_plan_steps(plan)
     fig, ax = _scene_figure(scene, draw_moving=False)
     poses = [_float_pose(scene.robot.at)] + [s["pose"] for s in steps]
     ax.plot(
@@ -257,11 +257,10 @@ def _draw_object_goals(
         state = final.get(b.name)
         if not isinstance(state, Mapping):
             continue
-        if state.get("carried"):
+        if state["carried"]:
             x, y = robot[0], robot[1]
         else:
-            x = _number(state.get("x"), f"objects.{b.name}.x")
-            y = _number(state.get("y"), f"objects.{b.name}.y")
+            x, y = state["x"], state["y"]
         _draw_object(ax, x, y, float(b.l), f"object-{b.name}-goal", fill=True)
 
 
@@ -352,44 +351,6 @@ def _primitive_styles(names: list[str]) -> dict[str, tuple[str, str]]:
         if name not in styles:
             styles[name] = PRIMITIVE_STYLES.get(name) or next(spare)
     return styles
-
-
-# ---------------------------------------------------------------------------------------------
-# plans as data
-
-
-def _read_step(index: int, entry: Any) -> dict[str, Any]:
-    """One plan entry checked and reduced to floats: step, primitive, pose, objects."""
-    where = f"plan[{index}]"
-    if not isinstance(entry, Mapping):
-        raise PlanError(f"{where}: expected a table with step, primitive and pose")
-    pose = entry.get("pose")
-    if not isinstance(pose, (list, tuple)) or len(pose) != 3:
-        raise PlanError(f"{where}.pose: expected 3 numbers [x, y, heading], got {pose!r}")
-    primitive = entry.get("primitive")
-    if not isinstance(primitive, str) or not primitive:
-        raise PlanError(f"{where}.primitive: expected a primitive's name, got {primitive!r}")
-    step = entry.get("step", index + 1)
-    if isinstance(step, bool) or not isinstance(step, int):
-        raise PlanError(f"{where}.step: expected a whole number, got {step!r}")
-    objects = entry.get("objects") or {}
-    if not isinstance(objects, Mapping):
-        raise PlanError(f"{where}.objects: expected a table of objects, got {objects!r}")
-    xyz = tuple(_number(v, f"{where}.pose[{i}]") for i, v in enumerate(pose))
-    return {"step": step, "primitive": primitive, "pose": xyz, "objects": objects}
-
-
-def _number(value: Any, where: str) -> float:
-    if isinstance(value, bool):
-        raise PlanError(f"{where}: expected a number, got {value!r}")
-    if isinstance(value, (int, float, Fraction, Decimal)):
-        return float(value)
-    if isinstance(value, str):
-        try:
-            return float(Fraction(value))
-        except (ValueError, ZeroDivisionError):
-            pass
-    raise PlanError(f"{where}: expected a number, got {value!r}")
 
 
 def _float_pose(q: Sequence[Any]) -> tuple[float, float, float]:
