@@ -16,8 +16,9 @@ fuzz` runs the long profile (ten times as many, or N); COSMOP_FUZZ_SEED=S starts
 fresh inputs. A failure names its seed. The figures (inputs, calls and exit codes per target) are
 printed at the end of the session and, with COSMOP_FUZZ_FIGURES=PATH, written there as JSON.
 
-Known compiler bugs the fuzzers hit are pinned by the `xfail(strict=True)` tests at the end and
-tolerated, by their exact signature only, in the fuzz targets (counted as "known" in the figures).
+Bugs the fuzzers found are pinned by the tests at the end (a known bug not fixed yet: a strict
+xfail there, tolerated by its exact signature only in the fuzz target, counted as "known" in the
+figures; there is none at present).
 """
 
 from __future__ import annotations
@@ -591,14 +592,6 @@ def random_scene_file(rng: random.Random) -> tuple[str, bytes]:
     return rng.choice((".toml", ".json", ".txt", "")), odd
 
 
-def _is_known_scene_bug(data_path: Path, error: BaseException | None, call: Call | None) -> bool:
-    """Bug: a whole number too big for a float in robot.limits or moving crashes the loader."""
-    message = "integer division result too large for a float"
-    if error is not None:
-        return isinstance(error, OverflowError) and message in str(error)
-    return call is not None and call.exit_code == 4 and f"OverflowError: {message}" in call.stderr
-
-
 @pytest.mark.parametrize("n", examples_for(150))
 def test_random_scene_files_load_or_fail_with_a_located_error(n: int, work: Path) -> None:
     from cosmop_lang.errors import CosmopError
@@ -619,15 +612,7 @@ def test_random_scene_files_load_or_fail_with_a_located_error(n: int, work: Path
             assert first.startswith((f"{path}: error: ", f"{path}:")), first
             match = LOCATED.match(first) or WHOLE_FILE.match(first)
             assert match and match["file"] == str(path), first
-        except Exception as e:
-            if not _is_known_scene_bug(path, e, None):
-                raise
-            FIGURES.known["random scenes"] += 1
-            return
         call = run_in_process("random scenes", "check", CLEANUP_TASK, "--scene", path)
-        if _is_known_scene_bug(path, None, call):
-            FIGURES.known["random scenes"] += 1
-            return
         assert_well_behaved(call, "check", [CLEANUP_TASK, path])
 
     for_each_seed(n, run)
