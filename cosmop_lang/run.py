@@ -9,6 +9,8 @@ solves the same specification again from there with the same compiler.
 from __future__ import annotations
 
 import dataclasses
+import math
+from dataclasses import dataclass
 from fractions import Fraction
 from pathlib import Path
 from typing import Any
@@ -16,7 +18,7 @@ from typing import Any
 from .compiler import Program, load_program
 from .errors import CosmopError
 from .model.plan import extract_plan
-from .scene.model import Object, Obstacle, Robot, Scene
+from .scene.model import Obstacle, Robot, Scene
 from .source import Source
 
 #: the library constants the runtime plans with when the user gives none: the paper's 0 lets
@@ -40,8 +42,34 @@ def numeric_steps(plan: list[dict[str, Any]]) -> list[dict[str, Any]]:
     return out
 
 
+#: people slower than this (mm/s) are standing, and the replanner takes them for obstacles
+STANDING_SPEED = 100.0
+#: how far the replanner may move the start state off the robot's measured pose, so that the
+#: library's Go To can leave it (mm; the supervisor accepts a step's start within 50 mm)
+START_SNAP = 50
+
+
+@dataclass(frozen=True)
+class Start:
+    """Where a replan starts: the pose given to the compiler, and whether the robot must first
+    drive back there (a Go To the compiler did not plan, along the leg it came by)."""
+
+    pose: tuple[Fraction, Fraction, Fraction]
+    how: str  #: "measured", "snapped" (within START_SNAP) or "back" (to the step's start)
+
+
 class CompilerReplanner:
-    """Solves the spec again from the runtime's current state (see the module docstring)."""
+    """Solves the spec again from the runtime's current state (see the module docstring).
+
+    A walking person is no wall: taken for one where they are, they may close the only way out
+    of a room (a person by a door makes every plan unsat), and they walk on anyway. So only the
+    blocking people who stand still (slower than `STANDING_SPEED`) become square obstacles,
+    and if that leaves no plan, the scene is solved without them (the robot waits for them, or
+    the next replan sees them again); people on the robot itself are never obstacles (no Go To
+    could leave). The start is the measured pose when the library's Go To can leave it, else
+    the nearest pose within `START_SNAP` mm that it can, else the failed step's start, driven
+    back to first. `log` records every attempt.
+    """
 
     def __init__(self, spec: Source, scene: Scene, consts: dict[str, Fraction], bound: int,
                  backend: str | None, timeout: float | None) -> None:
@@ -52,50 +80,148 @@ class CompilerReplanner:
         self.backend = backend
         self.timeout = timeout
         self.log: list[dict[str, Any]] = []
+        self._clearance: Fraction | None = None
 
-    def scene_now(self, state: dict[str, Any], update: dict[str, Any]) -> Scene:
-        x, y, heading = state["pose"]
-        robot = Robot((Fraction(round(x)), Fraction(round(y)), Fraction(round(heading) % 360)),
-                      dict(self.scene.robot.limits))
+    # -- the scene as the robot sees it -------------------------------------------------------
+    def scene_now(self, state: dict[str, Any], update: dict[str, Any],
+                  start: Start | None = None) -> Scene:
+        """The scene with the objects' states now, the blocking people as square obstacles and
+        the robot at `start` (by default its measured pose, rounded to the millimetre)."""
+        pose = (start or self.measured(state)).pose
+        robot = Robot(pose, dict(self.scene.robot.limits))
         objects = []
         for obj in self.scene.objects:
             now = state["objects"].get(obj.name, {})
             at = (Fraction(round(now.get("x", obj.at[0]))), Fraction(round(now.get("y", obj.at[1]))))
             objects.append(dataclasses.replace(obj, at=at, carried=bool(now.get("carried", False))))
-        blocks = []
-        for i, person in enumerate(update.get("blocking", [])):
-            px, py = person.get("x", person.get("at", [0, 0])[0]), person.get("y", person.get("at", [0, 0])[1])
-            r = person.get("radius", 250)
-            blocks.append(Obstacle(f"person_{i}", (Fraction(round(px - r)), Fraction(round(py - r))),
-                                   (Fraction(round(px + r)), Fraction(round(py + r)))))
+        blocks = [person_obstacle(f"person_{i}", p)
+                  for i, p in enumerate(update.get("blocking", []))]
         return dataclasses.replace(self.scene, robot=robot, objects=tuple(objects),
                                    obstacles=self.scene.obstacles + tuple(blocks))
 
+    @staticmethod
+    def measured(state: dict[str, Any]) -> Start:
+        x, y, heading = state["pose"]
+        return Start((Fraction(round(x)), Fraction(round(y)), Fraction(round(heading) % 360)),
+                     "measured")
+
+    def start_for(self, scene: Scene, state: dict[str, Any], margin: Fraction) -> Start | None:
+        """The start state for `scene` (see the class docstring), or None."""
+        here = self.measured(state)
+        x, y, heading = here.pose
+        if goto_can_leave(scene, x, y, margin):
+            return here
+        xs, ys = {x}, {y}  # the nearest free point lies on edges of the boxes Go To avoids
+        for xmin, xmax, ymin, ymax in goto_boxes(scene, margin):
+            xs.update((math.floor(xmin), math.ceil(xmax)))
+            ys.update((math.floor(ymin), math.ceil(ymax)))
+        near = sorted((float((cx - x) ** 2 + (cy - y) ** 2), cx, cy) for cx in xs for cy in ys
+                      if abs(cx - x) <= START_SNAP and abs(cy - y) <= START_SNAP)
+        for d2, cx, cy in near:
+            if d2 <= START_SNAP**2 and goto_can_leave(scene, cx, cy, margin):
+                return Start((Fraction(cx), Fraction(cy), heading), "snapped")
+        sx, sy, sh = state.get("start_pose", state["pose"])
+        back = (Fraction(round(sx)), Fraction(round(sy)), Fraction(sh).limit_denominator(1000) % 360)
+        if goto_can_leave(scene, back[0], back[1], margin):
+            return Start(back, "back")
+        return None
+
+    # -- replanning ----------------------------------------------------------------------------
     def __call__(self, state: dict[str, Any], update: dict[str, Any]) -> list[dict[str, Any]] | None:
         from .search import smallest_bound
 
-        scene = self.scene_now(state, update)
+        low = max(0, len(state.get("remaining", [])) - 2)
+        high = max(low, self.bound) + 8
         try:
-            program = load_program(self.spec, scene, self.consts)
-            low = max(0, len(state.get("remaining", [])) - 2)
-            outcome = smallest_bound(program, low, max(low, self.bound) + 8,
-                                     backend=self.backend, timeout=self.timeout)
+            margin = self.clearance()
         except CosmopError as e:
             self.log.append({"status": "error", "message": e.message})
             return None
-        self.log.append({"status": outcome.status, "bound": outcome.bound})
-        if outcome.trace is None:
-            return None
-        plan = extract_plan(program, outcome.trace) or []
-        first = state.get("step", 1)
-        steps = numeric_steps(plan)
-        for k, s in enumerate(steps):
-            s["step"] = first + k
-        return steps
+        for tier, people in self.obstacle_tiers(state, update, margin):
+            entry: dict[str, Any] = {"obstacles": tier, "people": [p.get("name") for p in people]}
+            self.log.append(entry)
+            try:
+                scene = self.scene_now(state, dict(update, blocking=people))
+                start = self.start_for(scene, state, margin)
+                if start is None:
+                    entry["status"] = "no start"
+                    continue
+                entry["start"] = start.how
+                scene = self.scene_now(state, dict(update, blocking=people), start)
+                program = load_program(self.spec, scene, self.consts)
+                outcome = smallest_bound(program, low, high, backend=self.backend,
+                                         timeout=self.timeout)
+            except CosmopError as e:
+                entry.update(status="error", message=e.message)
+                return None
+            entry.update(status=outcome.status, bound=outcome.bound)
+            if outcome.status == "unknown":
+                return None  # a timeout: trying smaller problems would only take longer
+            if outcome.trace is not None:
+                steps = numeric_steps(extract_plan(program, outcome.trace) or [])
+                if start.how == "back":
+                    steps.insert(0, {"primitive": "GoTo", "args": [],
+                                     "pose": [float(v) for v in start.pose],
+                                     "objects": {k: dict(v) for k, v in state["objects"].items()}})
+                first = state.get("step", 1)
+                for k, s in enumerate(steps):
+                    s["step"] = first + k
+                return steps
+        return None
+
+    def clearance(self) -> Fraction:
+        """The library's `clearance` this run plans with (0 for a spec without one)."""
+        if self._clearance is None:
+            program = load_program(self.spec, self.scene, self.consts)
+            self._clearance = library_constant(program, "clearance", Fraction(0))
+        return self._clearance
+
+    def obstacle_tiers(self, state: dict[str, Any], update: dict[str, Any], margin: Fraction
+                       ) -> list[tuple[str, list[dict[str, Any]]]]:
+        """(name, people taken as obstacles) in the order they are tried, without repeats."""
+        x, y, _ = state["pose"]
+        reach = float(self.scene.agent.l / 2 + margin)
+        standing = [p for p in update.get("blocking", [])
+                    if p.get("speed", 0.0) < STANDING_SPEED
+                    and not (abs(p["x"] - x) < p["radius"] + reach
+                             and abs(p["y"] - y) < p["radius"] + reach)]
+        return [("standing people", standing), ("none", [])] if standing else [("none", [])]
 
 
-def objects_carried_supported() -> bool:
-    return "carried" in Object.__dataclass_fields__
+def person_obstacle(name: str, person: dict[str, Any]) -> Obstacle:
+    """A person (x, y, radius, as the supervisor reports them) as the square around their disc."""
+    px, py, r = person["x"], person["y"], person["radius"]
+    return Obstacle(name, (Fraction(round(px - r)), Fraction(round(py - r))),
+                    (Fraction(round(px + r)), Fraction(round(py + r))))
+
+
+def library_constant(program: Program, name: str, default: Fraction) -> Fraction:
+    """The value of a declared numeric constant (after --const overrides), else `default`."""
+    if name not in program.table.consts:
+        return default
+    node = program.expander._const(name, None)
+    return node.attr if node.op == "num" else default
+
+
+def goto_boxes(scene: Scene, margin: Fraction) -> list[tuple[Fraction, Fraction, Fraction, Fraction]]:
+    """The open boxes (xmin, xmax, ymin, ymax) the robot's centre must stay out of for the
+    library's Go To (cosmop.cltl): every obstacle grown by half the robot's side plus `margin`
+    (the `clearance`), every object not carried by half the sum of the sides plus `margin`."""
+    half = scene.agent.l / 2
+    boxes = [(o.xmin - half - margin, o.xmax + half + margin,
+              o.ymin - half - margin, o.ymax + half + margin) for o in scene.obstacles]
+    for b in scene.objects:
+        if not b.carried:
+            m = (b.l + scene.agent.l) / 2 + margin
+            boxes.append((b.at[0] - m, b.at[0] + m, b.at[1] - m, b.at[1] + m))
+    return boxes
+
+
+def goto_can_leave(scene: Scene, x: Fraction | int, y: Fraction | int, margin: Fraction) -> bool:
+    """Whether the library's Go To may start at (x, y): its box, the point itself, is outside
+    every one of `goto_boxes` (on an edge is allowed: the library's margins are `<=`)."""
+    return all(x <= x0 or x >= x1 or y <= y0 or y >= y1
+               for x0, x1, y0, y1 in goto_boxes(scene, margin))
 
 
 def run_command(spec_path: Path, scene: Scene, *, plan_path: Path | None, consts: dict[str, Fraction],

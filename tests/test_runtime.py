@@ -1,6 +1,8 @@
 """The runtime end to end: the hand-made Clean Up plan, with and without people.
 
-The default run uses 20 seeds for 3 and 6 people; `-m slow` runs 100 seeds each.
+The default run uses 5 seeds for 3 and 6 people (the issue's 20-seed campaign, on the
+compiler's plans with the compiler replanning, is tests/test_runtime_campaign.py); `-m slow`
+runs 100 seeds each.
 """
 
 from __future__ import annotations
@@ -83,7 +85,7 @@ def _check_campaign(results, min_rate: float) -> None:
 
 @pytest.mark.parametrize("humans", [3, 6])
 def test_with_people_no_violation_and_completion(humans):
-    _check_campaign(_runs(humans, range(20)), 0.95)
+    _check_campaign(_runs(humans, range(5)), 1.0)
 
 
 @pytest.mark.slow

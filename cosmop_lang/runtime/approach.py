@@ -78,23 +78,27 @@ def goto_controller(
     if staged is None:
         rad = None if heading is None else math.radians(heading)
         parts.append(GoToController(goal, rad, lim, half, rho, dwa))
-    else:  # to the stage point, turn there, then straight in
-        stage, axis = staged
+    else:  # to the stage point, turn there, then straight in (backwards when staged ahead)
+        stage, axis, reverse = staged
         parts.append(GoToController(stage, math.radians(axis), lim, half, rho, dwa))
-        parts.append(LineController(stage, goal, lim, half, rho))
+        parts.append(LineController(stage, goal, lim, half, rho, reverse=reverse))
     return parts[0] if len(parts) == 1 else ChainedController(parts)
 
 
 def stage_point(
     world: World, goal: tuple[float, float], heading: float | None, rho: float
-) -> tuple[tuple[float, float], float] | None:
-    """Where a straight, axis-parallel approach to a tight `goal` starts, and its heading.
+) -> tuple[tuple[float, float], float, bool] | None:
+    """Where a straight, axis-parallel approach to a tight `goal` starts, its heading, and
+    whether it is driven backwards.
 
     Tight: the robot could not turn on the spot at the goal. The approach runs along `heading`
     if one is required, else along whichever of 0, 90, 180, 270 degrees is closest to the
     robot's bearing to the goal and has a stage point with room to turn (the longest of
-    `STAGE_DISTANCES`). None when the goal is not tight, when the robot already is on the
-    approach, or when no stage point has room.
+    `STAGE_DISTANCES`) and a clear straight way in. Where a required heading leaves no such
+    stage point behind the goal (the goal faces away from a wall), the stage point is ahead of
+    it and the robot reverses in, facing `heading` (if it may reverse: `v_back` > 0). None when
+    the goal is not tight, when the robot already is on the approach, or when no stage point
+    has room.
     """
     r = world.robot
     room = rho - world.half + TURN_SPARE
@@ -106,18 +110,41 @@ def stage_point(
     else:
         bearing = math.degrees(math.atan2(gy - r.y, gx - r.x))
         axes = sorted((0.0, 90.0, 180.0, 270.0), key=lambda a: angle_between(a, bearing))
-    for axis in axes:
-        ux, uy = math.cos(math.radians(axis)), math.sin(math.radians(axis))
-        behind = (gx - r.x) * ux + (gy - r.y) * uy
-        aside = -(gx - r.x) * uy + (gy - r.y) * ux
-        on_line = 0 <= behind <= STAGE_DISTANCE + 10 and abs(aside) <= 10
-        if on_line and angle_between(math.degrees(r.theta), axis) <= 2:
-            return None
-        for back in STAGE_DISTANCES:  # the longest approach there is room for
-            stage = (gx - back * ux, gy - back * uy)
-            if static_clearance(world, *stage) > room:
-                return stage, axis
+    sides = (1.0, -1.0) if heading is not None and world.limits.v_back > 0 else (1.0,)
+    for side in sides:  # 1: stage behind the goal, drive in forwards; -1: ahead, reverse in
+        for axis in axes:
+            ux, uy = side * math.cos(math.radians(axis)), side * math.sin(math.radians(axis))
+            behind = (gx - r.x) * ux + (gy - r.y) * uy
+            aside = -(gx - r.x) * uy + (gy - r.y) * ux
+            on_line = 0 <= behind <= STAGE_DISTANCE + 10 and abs(aside) <= 10
+            if on_line and angle_between(math.degrees(r.theta), axis) <= 2:
+                return None
+            for back in STAGE_DISTANCES:  # the longest approach there is room for
+                stage = (gx - back * ux, gy - back * uy)
+                if static_clearance(world, *stage) > room and _straight_way_clear(
+                    world, stage, goal, math.radians(axis)
+                ):
+                    return stage, axis, side < 0
     return None
+
+
+def _straight_way_clear(
+    world: World, start: tuple[float, float], end: tuple[float, float], theta: float
+) -> bool:
+    """Whether the footprint, turned by `theta`, clears every static obstacle along the
+    straight line start -> end, up to the last 20 mm (a stage point beyond a wall is no way in;
+    the goal itself may be flush against something, as plans with no clearance put it)."""
+    n = max(2, math.ceil(math.hypot(end[0] - start[0], end[1] - start[1]) / 20.0))
+    return all(
+        static_clearance(
+            world,
+            start[0] + (end[0] - start[0]) * k / n,
+            start[1] + (end[1] - start[1]) * k / n,
+            theta,
+        )
+        > 0.0
+        for k in range(n)
+    )
 
 
 def backoff_line(world: World, goal: tuple[float, float], rho: float) -> LineController | None:

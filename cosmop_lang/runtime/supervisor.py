@@ -16,9 +16,11 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Any
 
+import numpy as np
+
 from ..errors import PlanError
-from .approach import Controller, goto_controller
-from .dwa import DWAConfig
+from .approach import ChainedController, Controller, goto_controller
+from .dwa import DWAConfig, GoToController
 from .feasibility import flush_legs
 from .geometry import rects_array, square_discs_distance, square_rects_distance
 from .gripper import approach_offset, leave, pick_up
@@ -36,6 +38,8 @@ SETTLED_V = 5.0
 SETTLED_W = math.radians(1.0)
 #: a person who moves less than this while on a waypoint is standing on it (mm)
 STANDING_DRIFT = 300.0
+#: a Push whose start heading is off by more than this turns on the spot first, deg
+PUSH_TURN_FIRST = 10.0
 #: a pushed door closes once the robot is this far beyond its stopping envelope from it, mm
 DOOR_CLOSE_MARGIN = 200.0
 
@@ -208,7 +212,8 @@ class Supervisor:
         return new, why
 
     def _blocking(self, step: PlanStep) -> list[dict[str, Any]]:
-        """People on the step's waypoint or near the robot, for the replanner's scene update."""
+        """People on the step's waypoint (`on_waypoint`: within half the robot's side of its
+        footprint there) or near the robot, with their speed now (mm/s), for the replanner."""
         w, c = self.world, self.world.crowd
         if not len(c.names):
             return []
@@ -217,15 +222,19 @@ class Supervisor:
         near_goal = square_discs_distance(
             step.pose[0], step.pose[1], math.radians(step.pose[2]), w.half, c.pos, c.radius
         )
+        speeds = np.hypot(*c.velocities().T) if len(c.names) else np.zeros(0)
         out = []
         for j, name in enumerate(c.names):
-            if near_robot[j] <= self.cfg.blocking_radius or near_goal[j] <= w.half:
+            on_waypoint = bool(near_goal[j] <= w.half)
+            if near_robot[j] <= self.cfg.blocking_radius or on_waypoint:
                 out.append(
                     {
                         "name": name,
                         "x": float(c.pos[j, 0]),
                         "y": float(c.pos[j, 1]),
                         "radius": float(c.radius[j]),
+                        "speed": float(speeds[j]),
+                        "on_waypoint": on_waypoint,
                     }
                 )
         return out
@@ -268,8 +277,15 @@ class Supervisor:
             )
         p1 = (float(door.q1[0]), float(door.q1[1]))
         start = p1 if end != p1 else (float(door.q2[0]), float(door.q2[1]))
-        ctrl = LineController(start, end, lim, w.half, self.monitor.rho)
-        heading = math.degrees(ctrl.psi)
+        line = LineController(start, end, lim, w.half, self.monitor.rho)
+        heading = math.degrees(line.psi)
+        ctrl: Controller = line
+        if angle_between(math.degrees(w.robot.theta), heading) > PUSH_TURN_FIRST:
+            # a Push right after a Push back through the same door (plans may do that) starts
+            # facing the wrong way: turn on the spot first, as a Go To ends, rather than loop
+            turn = GoToController((w.robot.x, w.robot.y), line.psi, lim, w.half,
+                                  self.monitor.rho, self.dwa)
+            ctrl = ChainedController([turn, line])
         length = math.hypot(end[0] - w.robot.x, end[1] - w.robot.y)
         timeout = self.cfg.timeout_base + self.cfg.timeout_factor * length / lim.v_max
         w.open_door, self._pushing = door.name, True
