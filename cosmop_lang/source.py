@@ -7,12 +7,15 @@ A `Span` is a half-open character range of a `Source` with 1-based line and colu
 from __future__ import annotations
 
 import bisect
+import re
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:
     from .errors import CosmopError
+
+_LINE_END = re.compile(r"\r\n?|\n")
 
 
 @dataclass(eq=False)
@@ -24,13 +27,8 @@ class Source:
     _line_starts: list[int] = field(default_factory=list, repr=False)
 
     def __post_init__(self) -> None:
-        starts = [0]
-        text = self.text
-        i = text.find("\n")
-        while i >= 0:
-            starts.append(i + 1)
-            i = text.find("\n", i + 1)
-        self._line_starts = starts
+        # a line ends at LF, CRLF or a lone CR (old Mac files), as in editors and the lexer
+        self._line_starts = [0, *(m.end() for m in _LINE_END.finditer(self.text))]
 
     @classmethod
     def from_file(cls, path: str | Path) -> Source:
@@ -66,10 +64,8 @@ class Source:
     def line_text(self, line: int) -> str:
         """The text of a 1-based line, without its newline."""
         start = self._line_starts[line - 1]
-        end = self.text.find("\n", start)
-        if end < 0:
-            end = len(self.text)
-        return self.text[start:end].rstrip("\r")
+        found = _LINE_END.search(self.text, start)
+        return self.text[start : found.start() if found else len(self.text)]
 
     def span(self, start: int, end: int) -> Span:
         return Span(self, start, max(start, end))

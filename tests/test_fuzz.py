@@ -204,7 +204,7 @@ def assert_well_behaved(call: Call, command: str, files: list[Path]) -> None:
     if located:
         text = _read_text(named)
         assert text is not None, f"a located error in an unreadable file: {shown}"
-        lines = text.split("\n")
+        lines = re.split(r"\r\n|\r|\n", text)  # LF, CRLF and lone CR end lines, as in editors
         line, col = int(located["line"]), int(located["col"])
         assert 1 <= line <= len(lines), f"line {line} outside the file ({len(lines)}): {shown}"
         assert 1 <= col <= len(lines[line - 1]) + 1, f"column {col} outside line {line}: {shown}"
