@@ -95,10 +95,16 @@ def _err(text: str) -> None:
 
 def guarded(fn: Callable[[], int]) -> None:
     """Run a command body; render errors; exit with the policy's code."""
-    from .deep import run_deep
-    from .syntax.numbers import allow_long_int_text
+    from .syntax.numbers import long_int_text
 
-    allow_long_int_text()
+    with long_int_text():
+        code = _run_and_render(fn)
+    raise typer.Exit(code)
+
+
+def _run_and_render(fn: Callable[[], int]) -> int:
+    """The body's exit code, or that of what it raised, rendered on stderr."""
+    from .deep import run_deep
 
     def on_term(signum: int, frame: Any) -> None:
         raise KeyboardInterrupt
@@ -109,30 +115,30 @@ def guarded(fn: Callable[[], int]) -> None:
     previous_int = signal.signal(signal.SIGINT, signal.default_int_handler)
     try:
         try:
-            code = run_deep(fn)
+            return run_deep(fn)
         finally:
             signal.signal(signal.SIGTERM, previous)
             signal.signal(signal.SIGINT, previous_int)
     except CosmopError as e:
         _err(str(e))
-        code = Outcome.for_error(e)
+        return Outcome.for_error(e)
     except BrokenPipeError:
         # the reader of stdout went away (`| head`): stop quietly
         devnull = os.open(os.devnull, os.O_WRONLY)
         os.dup2(devnull, sys.stdout.fileno())
-        code = exitcodes.SUCCESS
+        return exitcodes.SUCCESS
     except KeyboardInterrupt:
         from . import procs
 
         procs.kill_all()
         _err("cosmopc: interrupted")
-        code = exitcodes.UNKNOWN
+        return exitcodes.UNKNOWN
     except MemoryError:
         _err("error: out of memory")
-        code = exitcodes.UNKNOWN
+        return exitcodes.UNKNOWN
     except RecursionError:
         _err("internal error: recursion too deep; please report this input")
-        code = exitcodes.INTERNAL
+        return exitcodes.INTERNAL
     except Exception as e:
         if os.environ.get("COSMOP_DEBUG"):
             raise
@@ -140,12 +146,10 @@ def guarded(fn: Callable[[], int]) -> None:
             # the encoding multiplies the spec's numbers: one past what Python converts
             _err(f"error: a number in the encoding has more than "
                  f"{sys.get_int_max_str_digits()} digits (resource limit)")
-            code = exitcodes.UNKNOWN
-        else:
-            _err(f"internal error: {type(e).__name__}: {e}\n(this is a bug in cosmop-lang; "
-                 "set COSMOP_DEBUG=1 for a traceback and report it)")
-            code = exitcodes.INTERNAL
-    raise typer.Exit(code)
+            return exitcodes.UNKNOWN
+        _err(f"internal error: {type(e).__name__}: {e}\n(this is a bug in cosmop-lang; "
+             "set COSMOP_DEBUG=1 for a traceback and report it)")
+        return exitcodes.INTERNAL
 
 
 # ---- shared options ----

@@ -197,6 +197,14 @@ def _plan_number(value: Any, where: str, path: str | None) -> float:
 
 
 def _shown(value: Any) -> str:
-    """`repr(value)`, shortened: a plan may hold a number of 400 digits."""
-    text = repr(value)
+    """`repr(value)`, shortened: a plan may hold a number of 400 digits (or 5000)."""
+    try:
+        text = repr(value)
+    except ValueError:  # an int past Python's int/str limit, or one inside
+        many = f"more than {sys.get_int_max_str_digits()} digits"
+        if isinstance(value, int):
+            return f"an integer of {many}"
+        return f"a {type(value).__name__} holding an integer of {many}"
+    if isinstance(value, int) and len(text) > 60:
+        return f"a {len(text.lstrip('-'))}-digit integer"
     return text if len(text) <= 60 else f"{text[:40]}...{text[-12:]} ({len(text)} characters)"

@@ -7,9 +7,11 @@ conversions past 4300 digits; text here is sized up before any big number is bui
 
 from __future__ import annotations
 
+import contextlib
 import math
 import re
 import sys
+from collections.abc import Iterator
 from fractions import Fraction
 
 #: the most decimal digits of an exact number's numerator or denominator
@@ -84,9 +86,15 @@ def _shorten(text: str) -> str:
     return text if len(text) <= 40 else f"{text[:20]}...{text[-12:]}"
 
 
-def allow_long_int_text() -> None:
-    """Let Python convert ints of up to `INT_TEXT_DIGITS` digits to and from text (the CLI's
-    choice: an exact number a spec holds may be longer than Python's default 4300)."""
-    current = sys.get_int_max_str_digits()
-    if current != 0 and current < INT_TEXT_DIGITS:
+@contextlib.contextmanager
+def long_int_text() -> Iterator[None]:
+    """Within: Python converts ints of up to `INT_TEXT_DIGITS` digits to and from text (the
+    CLI's choice for a command: an exact number a spec holds may be longer than Python's
+    default 4300). The limit is the interpreter's, so it is put back on the way out."""
+    previous = sys.get_int_max_str_digits()
+    if previous != 0 and previous < INT_TEXT_DIGITS:
         sys.set_int_max_str_digits(INT_TEXT_DIGITS)
+    try:
+        yield
+    finally:
+        sys.set_int_max_str_digits(previous)
