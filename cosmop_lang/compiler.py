@@ -198,7 +198,7 @@ def _has_real_terms(program: Program) -> bool:
 
 def lower_constraints(program: Program, lowering: Lowering) -> list[tuple[Constraint, Term]]:
     """Each constraint as one Boolean term: at instant 0, or conjoined over steps 0..K-1."""
-    from .temporal.templates import is_step_local, templates_of
+    from .temporal.templates import templates_of
 
     b = lowering.b
     templates = templates_of(b)
@@ -206,7 +206,7 @@ def lower_constraints(program: Program, lowering: Lowering) -> list[tuple[Constr
     for c in program.constraints:
         if c.instants == "initial":
             out.append((c, lowering.at(c.formula)[0]))
-        elif is_step_local(c.formula):
+        elif templates.is_local(c.formula):
             steps = [templates.apply(lowering, c.formula, k) for k in range(lowering.K)]
             out.append((c, b.and_(steps)))
         else:
@@ -214,12 +214,22 @@ def lower_constraints(program: Program, lowering: Lowering) -> list[tuple[Constr
     return out
 
 
+def step_invariants(program: Program, lowering: Lowering, K: int) -> list[Term]:
+    """The implied constraints "state k lies in one of the boxes reachable at k", 0..K."""
+    from .temporal.reach import invariant_terms, reachable
+
+    reach = reachable(program, lowering, K)
+    return [] if reach is None else invariant_terms(reach, lowering, K)
+
+
 @deep
 def compile_problem(program: Program, bound: int | None = None,
-                    named: bool = False, max_terms: int | None = MAX_TERMS) -> CompiledProblem:
+                    named: bool = False, max_terms: int | None = MAX_TERMS,
+                    invariants: bool = True) -> CompiledProblem:
     """Lower a program for bound K into an SMT-LIB problem.
 
-    With `named`, each constraint is guarded by a selector symbol (for unsat cores)."""
+    With `named`, each constraint is guarded by a selector symbol (for unsat cores), and the
+    step invariants (temporal.reach) are left out, so that a core names the pieces it needs."""
     start = time.perf_counter()
     K = resolve_bound(program, bound)
     builder = TermBuilder()
@@ -237,6 +247,8 @@ def compile_problem(program: Program, bound: int | None = None,
         else:
             asserted.append(term)
     asserted.extend(domain)
+    if invariants and not named:
+        asserted.extend(step_invariants(program, lowering, K))
     printer.count(asserted)
     body_parts = []
     for term in asserted:

@@ -25,8 +25,12 @@ from .temporal.lower import Lowering
 class IncrementalEncoder:
     """Adds the encoding of successive bounds to one session, sharing terms between them."""
 
-    def __init__(self, program: Program, session: Session, max_terms: int | None = None) -> None:
+    def __init__(self, program: Program, session: Session, max_terms: int | None = None,
+                 max_bound: int = 100) -> None:
         self.program = program
+        self.max_bound = max_bound
+        #: the step invariants' boxes (temporal.reach), computed once for all bounds
+        self._reach: Any = False
         self.max_terms = max_terms
         self.session = session
         self.builder = TermBuilder()
@@ -42,6 +46,13 @@ class IncrementalEncoder:
         self._declared.update(n for n, _ in new)
         return new
 
+    def _invariants(self, lowering: Lowering, K: int) -> list:
+        from .temporal.reach import invariant_terms, reachable
+
+        if self._reach is False:
+            self._reach = reachable(self.program, lowering, max(K, self.max_bound))
+        return [] if self._reach is None else invariant_terms(self._reach, lowering, K)
+
     def add_bound(self, K: int) -> tuple[str, Lowering]:
         """Add the encoding of bound K guarded by its selector; return the selector."""
         lowering = Lowering(self.program.table, self.program.types, K, self.builder,
@@ -50,6 +61,7 @@ class IncrementalEncoder:
         b = self.builder
         sel = b.bvar(selector)
         roots = [term for _, term in lower_constraints(self.program, lowering)]
+        roots.extend(self._invariants(lowering, K))
         guarded = [b.implies(sel, b.and_(roots))]
         domain = lowering.domain_constraints()
         self.printer.count(guarded + domain)
@@ -84,7 +96,7 @@ def smallest_bound(program: Program, min_bound: int = 0, max_bound: int = 100, *
     compile_s = solve_s = 0.0
     deadline = None if timeout is None else start + timeout
     with solver.open(logic_for(program.table, program)) as session:
-        encoder = IncrementalEncoder(program, session, max_terms or MAX_TERMS)
+        encoder = IncrementalEncoder(program, session, max_terms or MAX_TERMS, max_bound)
         for K in range(min_bound, max_bound + 1):
             t0 = time.perf_counter()
             selector, _ = encoder.add_bound(K)

@@ -155,6 +155,9 @@ class Evaluator:
     # ---- atoms and terms ----
     def atom(self, n: Node, k: int) -> bool:
         """Judge the comparison `n` at instant k: first the shifts on every path, then values."""
+        left, right = (self._leaf(a, k) for a in n.args)
+        if left is not None and right is not None:
+            return _RELATIONS[n.attr](left, right)
         strong = weak = False
         stack: list[tuple[Node, int]] = [(a, k) for a in n.args]
         while stack:
@@ -179,6 +182,22 @@ class Evaluator:
             return True
         left, right = (self.term(a, k) for a in n.args)
         return _RELATIONS[n.attr](left, right)
+
+    def _leaf(self, t: Node, k: int) -> Any:
+        """The value of a number, member, variable, or one shift of a variable that stays in
+        the trace; None for anything else (judged by the general path)."""
+        op = t.op
+        if op == "num":
+            return _exact(t.attr)
+        if op == "var":
+            return _exact(self.values[t.attr][k])
+        if op == "member":
+            return self.enum_index[t.attr[1]]
+        if op == "shift" and t.args[0].op == "var":
+            j = k + (1 if t.attr in ("next", "wnext") else -1)
+            if 0 <= j <= self.K:
+                return _exact(self.values[t.args[0].attr][j])
+        return None
 
     def term(self, root: Node, k: int) -> Fraction:
         """The value of a term whose shifts all stay inside the trace (iterative)."""
@@ -228,6 +247,11 @@ class Evaluator:
             return out[(id(t.args[1] if cond else t.args[2]), i)]
         vals = [out[(id(a), i)] for a in t.args]
         return _ARITH[op](*vals)
+
+
+def _exact(x: Any) -> Any:
+    """An int stays an int (exact, and faster than a Fraction); anything else is a Fraction."""
+    return x if type(x) is int else Fraction(x)
 
 
 _RELATIONS: dict[str, Callable[[Fraction, Fraction], bool]] = {

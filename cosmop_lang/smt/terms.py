@@ -168,6 +168,13 @@ class TermBuilder:
         const, atoms = lin
         if not atoms:
             return self.const({"<=": const <= 0, "<": const < 0, "=": const == 0}[rel])
+        if (len(atoms) == 1 and rel == "<=" and type(const) is int
+                and atoms[0][0].sort == "Int" and atoms[0][1] in (1, -1)):
+            # a bound on one integer symbol: already normal (what the general case computes)
+            a, c = atoms[0]
+            c = int(c)
+            key = ("cmp", "<=", const, ((a.id, c),))
+            return self._make("cmp", ("<=", const, ((a, c),), False), "Bool", key)
         # integer coefficients with gcd 1 (exact: scaling by a positive constant)
         denoms = [c.denominator for _, c in atoms if isinstance(c, Fraction)]
         if isinstance(const, Fraction):

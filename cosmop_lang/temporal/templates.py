@@ -56,10 +56,29 @@ class Templates:
 
     def __init__(self, builder: TermBuilder) -> None:
         self.builder = builder
+        #: every template's body is lowered on this one two-state window (K = 1)
+        self.window_builder = TermBuilder()
+        self._window: Lowering | None = None
+        self._local: dict[int, bool] = {}
+        self._applied: dict[tuple[int, int], Term] = {}
         self._made: dict[int, tuple[str, list[tuple[str, tuple[str, ...], int]], Term | None]] = {}
+
+    def is_local(self, formula: Node) -> bool:
+        """`is_step_local`, remembered per formula (the bound scan asks once per bound)."""
+        found = self._local.get(id(formula))
+        if found is None:
+            found = self._local[id(formula)] = is_step_local(formula)
+        return found
 
     def apply(self, lowering: Lowering, formula: Node, k: int) -> Term:
         """The formula at step k, as an application of its template."""
+        key = (id(formula), k)
+        term = self._applied.get(key)
+        if term is None:
+            term = self._applied[key] = self._apply(lowering, formula, k)
+        return term
+
+    def _apply(self, lowering: Lowering, formula: Node, k: int) -> Term:
         made = self._made.get(id(formula))
         if made is None:
             made = self._define(lowering, formula)
@@ -72,12 +91,17 @@ class Templates:
         args = tuple(symbol_name(var, index, k + offset) for var, index, offset in params)
         return self.builder.call(name, args)
 
+    def window(self, lowering: Lowering) -> Lowering:
+        """The two-state window the bodies are lowered on (shared with temporal.reach)."""
+        if self._window is None:
+            from .lower import Lowering
+
+            self._window = Lowering(lowering.table, lowering.types, 1, self.window_builder)
+        return self._window
+
     def _define(self, lowering: Lowering, formula: Node
                 ) -> tuple[str, list[tuple[str, tuple[str, ...], int]], Term | None]:
-        from .lower import Lowering
-
-        window = Lowering(lowering.table, lowering.types, 1, TermBuilder())
-        body = window.at(formula)[0]
+        body = self.window(lowering).at(formula)[0]
         if body.op in ("true", "false"):
             return "", [], self.builder.const(body.op == "true")
         symbols = _symbols(body)

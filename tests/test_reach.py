@@ -1,0 +1,138 @@
+"""Step invariants (temporal/reach.py): every reachable state lies in one of its instant's boxes.
+
+The boxes are computed by interval propagation; these tests check them against the solver, not
+against that propagation. For random programs (an init, primitives and a frame over bool, int,
+real, enum and indexed variables), at each bound K the problem "init, the steps 0..K-1, and
+state K outside every box of instant K" must be unsat. Adding the invariants must change no
+answer, and the rooms benchmark's shortest bound must be unsat by the boxes alone.
+"""
+
+from __future__ import annotations
+
+import random
+
+import pytest
+import z3
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from test_templates import DECLS, _formula
+
+from cosmop_lang.compiler import compile_problem, load_program, solve
+from cosmop_lang.smt.terms import SmtPrinter
+from cosmop_lang.temporal.reach import invariant_terms, reachable
+
+
+def _state_formula(rng: random.Random) -> str:
+    return _formula(rng, 2, shifted=True)
+
+
+def _random_program(seed: int) -> str:
+    rng = random.Random(seed)
+    lines = [DECLS]
+    # an init that often pins numbers down, so the boxes are not all unbounded
+    pins = [f"d >= {rng.randint(-2, 2)}", "!p",
+            f"v[s1] == {rng.randint(0, 2)}", "m == Idle", f"r <= {rng.randint(0, 3)}"]
+    lines.append(f"init c == {rng.randint(-2, 2)} & "
+                 + " & ".join(rng.sample(pins, rng.randint(1, len(pins)))))
+    if rng.random() < 0.5:
+        lines.append(f"init {_state_formula(rng)}")
+    moves = [f"next(c) == c + {rng.randint(-1, 2)}", f"next(d) <= d - {rng.randint(0, 1)}",
+             f"next(c) >= c & next(c) <= c + {rng.randint(0, 3)}", "(X p <-> !p)",
+             "next(v[s1]) == v[s1] + c", "next(m) == Move", f"next(r) == r / 2 + {rng.randint(0, 2)}"]
+    names = ("A", "B", "C")[: rng.randint(1, 3)]
+    for name, step in zip(names, rng.sample(range(-2, 3), len(names))):
+        # every primitive moves c its own way, so the instants have several boxes
+        body = " & ".join([f"next(c) == c + {step}"]
+                          + rng.sample(moves, rng.randint(0, 3)))
+        if rng.random() < 0.25:
+            body = f"({body}) | ({_formula(rng, 2)})"
+        lines.append(f"primitive {name} := {body}")
+    if rng.random() < 0.5:
+        lines.append(f"frame {_formula(rng, 2)}")
+    lines.append("spec true")
+    return "\n".join(lines) + "\n"
+
+
+def _escapes(program, K: int) -> bool:
+    """Whether some state at instant K satisfying init and steps 0..K-1 lies outside the boxes."""
+    compiled = compile_problem(program, K, invariants=False)
+    reach = reachable(program, compiled.lowering, K)
+    if reach is None:
+        return False
+    lowering = compiled.lowering
+    b = lowering.b
+    invariant_terms(reach, lowering, K)
+    # the terms of instant K only (the earlier instants are checked at smaller K); when an
+    # earlier instant has no box, no state reaches K at all
+    inside = b.and_(reach.terms[id(b)].get(K, [b.false]))
+    printer = SmtPrinter(prefix="_inv")
+    printer.count([inside])
+    text = printer.text(inside)
+    script = (compiled.problem.declarations_text() + compiled.problem.body
+              + "".join(printer.defs) + f"(assert (not {text}))\n")
+    s = z3.Solver()
+    s.from_string(script)
+    return s.check() == z3.sat
+
+
+@settings(max_examples=60, deadline=None, derandomize=True)
+@given(seed=st.integers(0, 10**9), bound=st.integers(0, 4))
+def test_no_reachable_state_lies_outside_the_boxes(seed: int, bound: int) -> None:
+    text = _random_program(seed)
+    program = load_program(text)
+    assert not _escapes(program, bound), text
+
+
+@settings(max_examples=40, deadline=None, derandomize=True)
+@given(seed=st.integers(0, 10**9), bound=st.integers(0, 4))
+def test_the_invariants_change_no_answer(seed: int, bound: int) -> None:
+    rng = random.Random(seed)
+    text = _random_program(seed).replace("spec true", f"spec {_formula(rng, 2)}\nspec F(p | c > 2)")
+    program = load_program(text)
+    with_inv = compile_problem(program, bound).problem.script(get_model=False)
+    without = compile_problem(program, bound, invariants=False).problem.script(get_model=False)
+    statuses = []
+    for script in (with_inv, without):
+        s = z3.Solver()
+        s.from_string(script)
+        statuses.append(str(s.check()))
+    assert statuses[0] == statuses[1], text
+    solve(program, bound, "yices")  # a sat model is certified inside solve
+
+
+def test_the_boxes_are_tight_on_a_counter() -> None:
+    program = load_program("var c: int\ninit c == 0\n"
+                           "primitive Up := next(c) == c + 1\n"
+                           "primitive Stay := next(c) == c\nspec true\n")
+    compiled = compile_problem(program, 3, invariants=False)
+    reach = reachable(program, compiled.lowering, 3)
+    assert reach is not None
+    c = reach.names.index("c")
+    assert [sorted(box[c] for box in reach.at(k)) for k in range(4)] == [
+        [(0, 0)], [(0, 0), (1, 1)], [(0, 0), (1, 1), (2, 2)], [(0, 0), (1, 1), (2, 2), (3, 3)]]
+
+
+def test_a_bound_too_short_for_the_rooms_goal_is_unsat_by_the_boxes(tmp_path) -> None:
+    from cosmop_lang.examples import write_rooms
+    from cosmop_lang.scene.load import load_scene
+
+    task, scene = write_rooms(9, 32.0, tmp_path)
+    program = load_program(task, load_scene(scene))
+    # the smallest K is 4n - 3 = 9 for 3 x 3 rooms; at K = 8 no box of instant 8 meets the goal
+    # room, so the problem is unsat with the goal and the boxes alone
+    compiled = compile_problem(program, 8)
+    reach = reachable(program, compiled.lowering, 8)
+    assert reach is not None
+    x, y = reach.names.index("x"), reach.names.index("y")
+    goal = (8000, 13333)  # the goal region of the task, in x and in y
+    assert not any(box[x][0] <= goal[1] and box[x][1] >= goal[0] and box[y][0] <= goal[1]
+                   and box[y][1] >= goal[0] for box in reach.at(8))
+    assert solve(program, 8).status == "unsat"
+    assert solve(program, 9).status == "sat"
+
+
+@pytest.mark.parametrize("bound", [0, 1, 5])
+def test_a_program_without_steps_has_no_boxes(bound: int) -> None:
+    program = load_program("var c: int\ninit c == 0\nspec F c > 2\n")
+    compiled = compile_problem(program, bound, invariants=False)
+    assert reachable(program, compiled.lowering, bound) is None
