@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from functools import cache
+from typing import Any
 
 from lark import Lark, Token, Tree
 from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput, UnexpectedToken
@@ -30,9 +31,40 @@ def grammar_parser() -> Lark:
     try:
         # the LALR tables are cached in the temp folder (keyed by the grammar's hash): building
         # them takes longer than the whole compile of most specs
-        return Lark(text, cache=True, **options)
+        parser = Lark(text, cache=True, **options)
     except OSError:
-        return Lark(text, **options)
+        parser = Lark(text, **options)
+    _skip_unit_reductions(parser)
+    return parser
+
+
+def _skip_unit_reductions(parser: Lark) -> None:
+    """Make the reductions through the precedence chain (`?sum: product`, ...) free.
+
+    Every operand climbs about ten such unit rules; for each, Lark's position propagation
+    recomputes the meta of the very child it hands back, to the same values, and that was a
+    third of the time of parsing a 100 kB line (profiled). A unit rule reducing a tree now
+    returns it as it is; anything else keeps Lark's callback. Lark internals: if they are not
+    where this looks, parsing stays as it was.
+    """
+    try:
+        callbacks = parser.parser.parser.parser.callbacks
+    except AttributeError:
+        return
+    for rule, callback in list(callbacks.items()):
+        options = rule.options
+        if (options.expand1 and not rule.alias and len(rule.expansion) == 1
+                and not rule.expansion[0].is_term and not rule.expansion[0].name.startswith("_")
+                and not options.empty_indices):
+            callbacks[rule] = _unit_reduction(callback)
+
+
+def _unit_reduction(full: Any) -> Any:
+    def reduce(children: list[Any]) -> Any:
+        child = children[0]
+        return child if isinstance(child, Tree) else full(children)
+
+    return reduce
 
 
 def parse_tree(source: Source) -> Tree:
