@@ -214,6 +214,16 @@ def lower_constraints(program: Program, lowering: Lowering) -> list[tuple[Constr
     return out
 
 
+def invariant_commands(compiled: CompiledProblem) -> str:
+    """The step invariants of a problem compiled without them, as `assert` commands."""
+    terms = step_invariants(compiled.program, compiled.lowering, compiled.bound)
+    b = compiled.lowering.b
+    printer = SmtPrinter(prefix="_inv")
+    printer.count(terms)
+    asserts = [f"(assert {printer.text(t)})\n" for t in terms if t is not b.true]
+    return "".join(printer.defs) + "".join(asserts)
+
+
 def step_invariants(program: Program, lowering: Lowering, K: int) -> list[Term]:
     """The implied constraints "state k lies in one of the boxes reachable at k", 0..K."""
     from .temporal.reach import invariant_terms, reachable
@@ -308,11 +318,20 @@ def solve(program: Program, bound: int | None = None, backend: str | None = None
 
     backend = backend or default_backend()
     timeout = normalize_timeout(timeout)
-    compiled = compile_problem(program, bound, max_terms=max_terms)
+    compiled = compile_problem(program, bound, max_terms=max_terms, invariants=False)
     solver = get_backend(backend)
     start = time.perf_counter()
-    result, model = solver.solve(compiled.problem, timeout)
-    solve_s = time.perf_counter() - start
+    problem = compiled.problem
+    with solver.open(problem.logic) as session:
+        # the solver reads the problem (a pipe: in a thread) while the invariants are computed
+        session.add(problem.declarations, problem.body)
+        t0 = time.perf_counter()
+        session.add([], invariant_commands(compiled))
+        invariants_s = time.perf_counter() - t0
+        result = session.check((), timeout)
+        model = session.values(problem.declarations) if result.status == "sat" else {}
+    compiled.seconds += invariants_s
+    solve_s = time.perf_counter() - start - invariants_s
     outcome = SolveOutcome(result.status, compiled.bound, backend, None, result.reason,
                            {"compile_s": compiled.seconds, "solve_s": solve_s}, compiled)
     winner = getattr(result, "winner", "")

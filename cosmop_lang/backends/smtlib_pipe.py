@@ -109,6 +109,9 @@ class PipeSession(Session):
         self._finalizer: weakref.finalize | None = None
         self._last: str | None = None
         self._assumed: dict[str, str] = {}
+        #: the thread writing the last long `add`, so the solver parses while we go on
+        self._writer: threading.Thread | None = None
+        self._write_failed = False
 
     # -- the process ---------------------------------------------------------------------
 
@@ -127,7 +130,7 @@ class PipeSession(Session):
         self._finalizer = weakref.finalize(self, _kill, process)
         threading.Thread(target=_pump, args=(process.stdout, self._lines), daemon=True).start()
         threading.Thread(target=_drain, args=(process.stderr, self._errors), daemon=True).start()
-        self._write(self._preamble + "".join(self._transcript))
+        self._write_async(self._preamble + "".join(self._transcript))
         return process
 
     def _kill(self) -> None:
@@ -135,8 +138,40 @@ class PipeSession(Session):
             self._finalizer()  # kills and reaps, once
         self._process = None
         self._finalizer = None
+        writer, self._writer = self._writer, None
+        if writer is not None:
+            writer.join(1.0)  # the pipe is closed: the write ends at once
+        self._write_failed = False
+
+    def _write_async(self, text: str) -> None:
+        """Write from a thread: the solver reads (and parses) while the caller computes."""
+        self._join_writer()
+        process = self._process
+        assert process is not None and process.stdin is not None
+        stdin = process.stdin
+
+        def write() -> None:
+            try:
+                stdin.write(text.encode())
+                stdin.flush()
+            except (OSError, ValueError):
+                self._write_failed = True
+
+        self._writer = threading.Thread(target=write, daemon=True)
+        self._writer.start()
+
+    def _join_writer(self) -> None:
+        writer = self._writer
+        if writer is not None:
+            while writer.is_alive():  # short waits, so that Ctrl-C is seen at once
+                writer.join(_WAKE_UP)
+            self._writer = None
+        if self._write_failed:
+            self._write_failed = False
+            self._fail("the solver stopped reading its input")
 
     def _write(self, text: str) -> None:
+        self._join_writer()
         assert self._process is not None and self._process.stdin is not None
         try:
             self._process.stdin.write(text.encode())
@@ -202,8 +237,10 @@ class PipeSession(Session):
             text += "\n"
         self._transcript.append(text)
         self._last = None
-        if self._process is not None:
-            self._write(text)
+        if self._process is None:
+            self._ensure_started()  # start now: the solver reads this while we go on
+        else:
+            self._write_async(text)
 
     def check(self, assumptions: Sequence[str] = (), timeout: float | None = None) -> CheckResult:
         self._last = None
