@@ -116,6 +116,17 @@ def test_child_memory_is_the_childs_own(tmp_path: Path) -> None:
     assert little_kb < 100 * 1024
 
 
+def test_a_childs_memory_does_not_count_its_runners(tmp_path: Path) -> None:
+    """Linux counts the memory a process had before its exec in its peak; a child started from
+    this (large) process directly would report at least this process's peak."""
+    ballast = bytearray(300 * 1024 * 1024)
+    ballast[::4096] = b"x" * len(ballast[::4096])
+    little = bench.run_child([sys.executable, "-c", "pass"], tmp_path)
+    del ballast
+    assert little.returncode == 0
+    assert little.maxrss_kb < 100 * 1024
+
+
 def test_runner_help() -> None:
     proc = subprocess.run([sys.executable, "-m", "benchmarks", "--help"], cwd=ROOT,
                           capture_output=True, text=True, timeout=60, check=False)

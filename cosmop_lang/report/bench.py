@@ -16,7 +16,8 @@ Measured per run:
 * `cpu_s`: the child's user + system CPU time (same `rusage`), steadier than wall time on a
   loaded machine;
 * `maxrss_mb`: the child's peak resident set size, from `os.wait4` on that child's pid (the
-  kernel's per-child `rusage`, not a `RUSAGE_CHILDREN` delta).
+  kernel's per-child `rusage`, not a `RUSAGE_CHILDREN` delta), the child started from a small
+  process so that the runner's own memory is not in it (see `run_child`).
 
 Per row and backend: the median and the spread (min-max) of N runs, the paper's figure beside
 them. With `auto`, also the minimal-K search (`--bound auto`) per distinct scene and backend.
@@ -164,20 +165,59 @@ class ChildRun:
     timed_out: bool = False
 
 
+#: the small process every measured child is started from (see `run_child`): it starts the
+#: child, kills it at the timeout, reaps it with `os.wait4` and writes what it measured as JSON
+_SPAWNER = """\
+import json, os, subprocess, sys, threading, time
+argv, timeout, result = json.loads(sys.argv[1]), float(sys.argv[2]), sys.argv[3]
+start = time.perf_counter()
+try:
+    child = subprocess.Popen(argv)
+except OSError as e:
+    sys.stderr.write(f"cannot start {argv[0]}: {e}\\n")
+    sys.exit(127)
+killed = threading.Event()
+def kill():
+    killed.set()
+    child.kill()
+timer = threading.Timer(min(timeout, 1e9), kill)
+timer.daemon = True
+timer.start()
+_, status, usage = os.wait4(child.pid, 0)
+wall = time.perf_counter() - start
+timer.cancel()
+with open(result, "w") as f:
+    json.dump({"code": os.waitstatus_to_exitcode(status), "wall_s": wall,
+               "maxrss": usage.ru_maxrss, "cpu_s": usage.ru_utime + usage.ru_stime,
+               "timed_out": killed.is_set()}, f)
+"""
+#: how long past its timeout a child's spawner may take before it is killed too
+_SPAWNER_GRACE_S = 30.0
+
+
 def run_child(argv: list[str], cwd: Path, timeout: float = CHILD_TIMEOUT_S,
               env: dict[str, str] | None = None) -> ChildRun:
     """Run `argv`; wall time from spawn to reap, and the peak RSS of exactly this child.
 
     `os.wait4(pid)` returns the rusage of the one child it reaps (Linux: `ru_maxrss` in KiB,
-    the largest of that child and the descendants it waited for), so nothing else run by this
-    process, before or in parallel, leaks into the figure. Output goes to temporary files, not
-    pipes, so the child can never block on a full pipe while we wait.
+    the largest of that child and the descendants it waited for), so nothing else run before
+    or in parallel leaks into the figure. But Linux also counts in a child's peak the memory it
+    had before its `exec`: that of the process it was forked from (with vfork, as Python's
+    subprocess uses, that process's own peak). So the child is started by a small fresh Python
+    process (`_SPAWNER`), not by this one, which may be large by now; the spawner measures it
+    and writes the figures to a file. Output goes to temporary files, not pipes, so the child
+    can never block on a full pipe while we wait.
     """
-    with tempfile.TemporaryFile() as out, tempfile.TemporaryFile() as err:
+    with tempfile.TemporaryFile() as out, tempfile.TemporaryFile() as err, \
+            tempfile.TemporaryDirectory() as scratch:
+        result = Path(scratch) / "child.json"
+        spawner_argv = [sys.executable, "-c", _SPAWNER, json.dumps(argv), repr(timeout),
+                        str(result)]
         start = time.perf_counter()
-        # its own process group, so a timeout also takes down solver processes it started
-        proc = subprocess.Popen(argv, cwd=cwd, stdout=out, stderr=err, stdin=subprocess.DEVNULL,
-                                start_new_session=True, env=env)
+        # its own process group (the child shares it): a timeout, an interrupt or the end of
+        # the run also takes down the solver processes the child started
+        proc = subprocess.Popen(spawner_argv, cwd=cwd, stdout=out, stderr=err,
+                                stdin=subprocess.DEVNULL, start_new_session=True, env=env)
         killed = threading.Event()
         reaped = threading.Lock()
 
@@ -187,7 +227,7 @@ def run_child(argv: list[str], cwd: Path, timeout: float = CHILD_TIMEOUT_S,
                     killed.set()
                     _kill_group(proc.pid)
 
-        timer = threading.Timer(timeout, kill)
+        timer = threading.Timer(timeout + _SPAWNER_GRACE_S, kill)
         timer.daemon = True
         timer.start()
         try:
@@ -203,14 +243,20 @@ def run_child(argv: list[str], cwd: Path, timeout: float = CHILD_TIMEOUT_S,
             code = os.waitstatus_to_exitcode(status)
             proc.returncode = code  # reaped by wait4: tell Popen, so it never waits again
         _kill_group(proc.pid)  # any solver process the child left behind (none, normally)
-        maxrss = int(usage.ru_maxrss)
+        try:
+            measured = json.loads(result.read_text(encoding="utf-8"))
+        except (OSError, ValueError):  # the spawner did not get that far: its own figures
+            measured = {"code": code, "wall_s": wall, "maxrss": usage.ru_maxrss,
+                        "cpu_s": usage.ru_utime + usage.ru_stime, "timed_out": killed.is_set()}
+        maxrss = int(measured["maxrss"])
         if sys.platform == "darwin":  # bytes there, KiB on Linux
             maxrss //= 1024
         out.seek(0)
         err.seek(0)
-        cpu = float(usage.ru_utime + usage.ru_stime)
-        return ChildRun(argv, code, wall, maxrss, cpu, out.read().decode("utf-8", "replace"),
-                        err.read().decode("utf-8", "replace"), killed.is_set())
+        return ChildRun(argv, int(measured["code"]), float(measured["wall_s"]), maxrss,
+                        float(measured["cpu_s"]), out.read().decode("utf-8", "replace"),
+                        err.read().decode("utf-8", "replace"),
+                        bool(measured["timed_out"]) or killed.is_set())
 
 
 def _kill_group(pid: int) -> None:
