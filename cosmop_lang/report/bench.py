@@ -61,8 +61,8 @@ class Row:
     size_m: float  # side of the square environment, metres
     rooms: int  # n * n
     K: int  # the bound
-    paper_ms: float  # the paper's average time, ms
-    paper_std: float  # the paper's std, as printed (no unit in the paper)
+    paper_ms: float | None  # the paper's average time, ms (None: a row past the paper's)
+    paper_std: float | None  # the paper's std, as printed (no unit in the paper)
 
     @property
     def key(self) -> str:
@@ -114,6 +114,10 @@ TABLES: dict[str, list[Row]] = {
         Row("V", 32, 49, 38, 856.2, 0.63),
         Row("V", 32, 64, 44, 1126.9, 0.26),
         Row("V", 32, 81, 50, 3909.3, 1.7),
+        # past the paper: up to a 15 x 15 grid
+        Row("V", 32, 121, 62, None, None),
+        Row("V", 32, 169, 74, None, None),
+        Row("V", 32, 225, 86, None, None),
     ],
 }
 
@@ -480,7 +484,8 @@ def run_bench(tables: list[str], backends: list[str], runs: int, out_dir: Path,
                     "runs": per_backend[b],
                 }
                 med = entry["stats"].get("wall_s", {}).get("median")
-                entry["speedup_vs_paper"] = (row.paper_ms / 1000.0 / med) if med else None
+                entry["speedup_vs_paper"] = (row.paper_ms / 1000.0 / med
+                                             if med and row.paper_ms is not None else None)
                 if auto:
                     akey = (row.rooms, row.size_m, b)
                     if akey not in auto_cache:
@@ -635,7 +640,8 @@ def markdown(doc: dict[str, Any]) -> str:
         for e in entries:
             s = e.get("stats", {})
             cells = [f"{e['size_m']:g}", str(e["rooms"]), str(e["K"]),
-                     f"{e['paper_ms']:g} ± {e['paper_std']:g}", e["backend"], e["status"]]
+                     "—" if e["paper_ms"] is None else f"{e['paper_ms']:g} ± {e['paper_std']:g}",
+                     e["backend"], e["status"]]
             if has_parse:
                 cells.append(_ms(s.get("parse_s"), spread=False))
             cells += [_ms(s.get("compile_s"), spread=False), _ms(s.get("solve_s")),
@@ -701,7 +707,7 @@ def plot_bench(doc: dict[str, Any], out_path: Path) -> Path | None:
             ts = [e for e in rows if e["table"] == table]
             if not ts:
                 continue
-            paper = sorted({(e[axis], e["paper_ms"]) for e in ts})
+            paper = sorted({(e[axis], e["paper_ms"]) for e in ts if e["paper_ms"] is not None})
             ax.plot([p[0] for p in paper], [p[1] for p in paper], styles[table] + "--",
                     color="0.35", mfc="none", label=f"paper, Table {table}")
             for j, b in enumerate(backends):
