@@ -99,6 +99,8 @@ class _Window:
         self.pre: list[tuple[int, list[tuple[int, Bound, Bound]]]] | None = None
         #: per comparison term (by id): its (slot, coefficient) pairs, None with an ite
         self.slots: dict[int, list[tuple[int, Any]] | None] = {}
+        #: per (comparison, polarity) on one symbol: its slot and the interval it allows
+        self.units: dict[tuple[int, bool], tuple[int, tuple[Bound, Bound] | None]] = {}
         #: comparisons propagated so far (the budget's unit)
         self.work = 0
         self.init: list[Term] = []
@@ -413,6 +415,12 @@ def _sum_range(w: _Window, atoms, box: list) -> tuple[Bound, Bound]:
 
 
 def _prop_cmp(w: _Window, t: Term, pos: bool, box: list) -> list | None:
+    unit = w.units.get((t.id, pos))
+    if unit is not None:
+        # a bound on one symbol: meet with the interval it allows (computed once)
+        i, iv = unit
+        w.work += 1
+        return None if iv is None else _meet(box, i, iv, w.is_int[i])
     rel, k, atoms, real = t.args
     rhs = -k
     # the relation as lower <= sum <= upper
@@ -452,11 +460,13 @@ def _prop_cmp(w: _Window, t: Term, pos: bool, box: list) -> list | None:
         return box
     if len(slots) == 1:
         i, c = slots[0]
-        if c == 1:
-            return _meet(box, i, (lower, upper), w.is_int[i])
         lo_q = None if lower is None else _quotient(lower, c)
         hi_q = None if upper is None else _quotient(upper, c)
-        return _meet(box, i, (lo_q, hi_q) if c > 0 else (hi_q, lo_q), w.is_int[i])
+        iv = (lo_q, hi_q) if c > 0 else (hi_q, lo_q)
+        # the interval in the variable's own terms (rounded inward for an integer)
+        whole = _meet([(None, None)], 0, iv, w.is_int[i])
+        w.units[(t.id, pos)] = (i, None if whole is None else whole[0])
+        return None if whole is None else _meet(box, i, whole[0], w.is_int[i])
     # each term's range, the finite part of the sum's bounds and how many terms are unbounded
     terms = []
     lo_fin: Bound = 0
