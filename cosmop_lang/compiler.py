@@ -215,21 +215,18 @@ def lower_constraints(program: Program, lowering: Lowering) -> list[tuple[Constr
 
 
 def invariant_commands(compiled: CompiledProblem) -> str:
-    """The step invariants of a problem compiled without them, as `assert` commands."""
-    terms = step_invariants(compiled.program, compiled.lowering, compiled.bound)
-    b = compiled.lowering.b
-    printer = SmtPrinter(prefix="_inv")
-    printer.count(terms)
-    asserts = [f"(assert {printer.text(t)})\n" for t in terms if t is not b.true]
-    return "".join(printer.defs) + "".join(asserts)
+    """The step invariants (temporal.reach) of a compiled problem, as `assert` commands."""
+    return "".join(f"(assert {t})\n" for t in step_invariants(compiled.program,
+                                                                compiled.lowering,
+                                                                compiled.bound))
 
 
-def step_invariants(program: Program, lowering: Lowering, K: int) -> list[Term]:
-    """The implied constraints "state k lies in one of the boxes reachable at k", 0..K."""
-    from .temporal.reach import invariant_terms, reachable
+def step_invariants(program: Program, lowering: Lowering, K: int) -> list[str]:
+    """"State k lies in one of the boxes reachable at k", for k = 0..K, as SMT-LIB text."""
+    from .temporal.reach import invariant_texts, reachable
 
     reach = reachable(program, lowering, K)
-    return [] if reach is None else invariant_terms(reach, lowering, K)
+    return [] if reach is None else invariant_texts(reach, program.table, K)
 
 
 @deep
@@ -257,8 +254,6 @@ def compile_problem(program: Program, bound: int | None = None,
         else:
             asserted.append(term)
     asserted.extend(domain)
-    if invariants and not named:
-        asserted.extend(step_invariants(program, lowering, K))
     printer.count(asserted)
     body_parts = []
     for term in asserted:
@@ -267,6 +262,8 @@ def compile_problem(program: Program, bound: int | None = None,
         text = printer.text(term)
         body_parts.append(f"(assert {text})\n")
     decls = lowering.declarations() + [(s, "Bool") for s in selectors]
+    if invariants and not named:
+        body_parts.extend(f"(assert {t})\n" for t in step_invariants(program, lowering, K))
     body = "".join(builder.preamble) + "".join(printer.defs) + "".join(body_parts)
     problem = SmtProblem(logic_for(program.table, program), decls, body, selectors)
     return CompiledProblem(program, K, problem, lowering, roots, time.perf_counter() - start)

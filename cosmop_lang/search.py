@@ -31,6 +31,7 @@ class IncrementalEncoder:
         self.max_bound = max_bound
         #: the step invariants' boxes (temporal.reach), computed once for all bounds
         self._reach: Any = False
+        self._invariants_sent = 0
         self.max_terms = max_terms
         self.session = session
         self.builder = TermBuilder()
@@ -46,12 +47,19 @@ class IncrementalEncoder:
         self._declared.update(n for n, _ in new)
         return new
 
-    def _invariants(self, lowering: Lowering, K: int) -> list:
-        from .temporal.reach import invariant_terms, reachable
+    def _invariants(self, lowering: Lowering, K: int) -> tuple[str, list[str]]:
+        """`define-fun _invN` for the instants not defined yet, and the names for 0..K."""
+        from .temporal.reach import invariant_texts, reachable
 
         if self._reach is False:
             self._reach = reachable(self.program, lowering, max(K, self.max_bound))
-        return [] if self._reach is None else invariant_terms(self._reach, lowering, K)
+        if self._reach is None:
+            return "", []
+        texts = invariant_texts(self._reach, self.program.table, K)
+        defs = "".join(f"(define-fun _inv{k} () Bool {texts[k]})\n"
+                       for k in range(self._invariants_sent, len(texts)))
+        self._invariants_sent = max(self._invariants_sent, len(texts))
+        return defs, [f"_inv{k}" for k in range(len(texts))]
 
     def add_bound(self, K: int) -> tuple[str, Lowering]:
         """Add the encoding of bound K guarded by its selector; return the selector."""
@@ -61,7 +69,6 @@ class IncrementalEncoder:
         b = self.builder
         sel = b.bvar(selector)
         roots = [term for _, term in lower_constraints(self.program, lowering)]
-        roots.extend(self._invariants(lowering, K))
         guarded = [b.implies(sel, b.and_(roots))]
         domain = lowering.domain_constraints()
         self.printer.count(guarded + domain)
@@ -70,8 +77,12 @@ class IncrementalEncoder:
         defs = "".join(b.preamble[self._sent_preamble:] + self.printer.defs[self._sent_defs:])
         self._sent_defs = len(self.printer.defs)
         self._sent_preamble = len(b.preamble)
+        inv_defs, inv_names = self._invariants(lowering, K)
+        if inv_names:
+            held = inv_names[0] if len(inv_names) == 1 else f"(and {' '.join(inv_names)})"
+            asserts += f"(assert (=> {selector} {held}))\n"
         decls = self.declarations_upto(K) + [(selector, "Bool")]
-        self.session.add(decls, defs + asserts)
+        self.session.add(decls, defs + inv_defs + asserts)
         return selector, lowering
 
 

@@ -18,8 +18,7 @@ from hypothesis import strategies as st
 from test_templates import DECLS, _formula
 
 from cosmop_lang.compiler import compile_problem, load_program, solve
-from cosmop_lang.smt.terms import SmtPrinter
-from cosmop_lang.temporal.reach import invariant_terms, reachable
+from cosmop_lang.temporal.reach import invariant_texts, reachable
 
 
 def _state_formula(rng: random.Random) -> str:
@@ -59,17 +58,14 @@ def _escapes(program, K: int) -> bool:
     reach = reachable(program, compiled.lowering, K)
     if reach is None:
         return False
-    lowering = compiled.lowering
-    b = lowering.b
-    invariant_terms(reach, lowering, K)
-    # the terms of instant K only (the earlier instants are checked at smaller K); when an
+    if reach.at(K) is None:
+        return False  # not computed: no claim about instant K
+    texts = invariant_texts(reach, program.table, K)
+    # the invariant of instant K only (the earlier instants are checked at smaller K); when an
     # earlier instant has no box, no state reaches K at all
-    inside = b.and_(reach.terms[id(b)].get(K, [b.false]))
-    printer = SmtPrinter(prefix="_inv")
-    printer.count([inside])
-    text = printer.text(inside)
+    inside = texts[K] if len(texts) > K else "false"
     script = (compiled.problem.declarations_text() + compiled.problem.body
-              + "".join(printer.defs) + f"(assert (not {text}))\n")
+              + f"(assert (not {inside}))\n")
     s = z3.Solver()
     s.from_string(script)
     return s.check() == z3.sat

@@ -254,6 +254,11 @@ def _lin_key(a: Lin) -> tuple:
 
 
 # ---- SMT-LIB2 printing ----
+def num_text(x: Number, real: bool) -> str:
+    """A number as an SMT-LIB constant (`(- 3)`, `2.5` as `(/ 5.0 2.0)`; `.0` when real)."""
+    return _num_text(x, real)
+
+
 def _num_text(x: Number, real: bool) -> str:
     x = Fraction(x)
     neg = x < 0

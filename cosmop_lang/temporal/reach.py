@@ -25,9 +25,10 @@ from fractions import Fraction
 from typing import TYPE_CHECKING, Any
 
 from ..ir.nodes import BINARY_TEMPORAL, UNARY_TEMPORAL, walk_postorder
-from ..smt.terms import Term, TermBuilder
+from ..smt.terms import Term, num_text
 
 if TYPE_CHECKING:
+    from ..check.symbols import SymbolTable
     from ..compiler import Program
     from .lower import Lowering
     from .templates import Templates
@@ -57,8 +58,8 @@ class Reach:
     complete: bool = True
     #: each variable's domain (bool 0..1, enum indices), filled by invariant_terms
     domain: dict[str, tuple[Bound, Bound]] | None = None
-    #: per builder (by id), the terms of each instant
-    terms: dict[int, dict[int, list[Term]]] = field(default_factory=dict)
+    #: the SMT-LIB text of each instant's invariant (None: no information)
+    texts: dict[int, str | None] = field(default_factory=dict)
 
     def at(self, k: int) -> list[Box] | None:
         """The boxes of instant k; None when they were not computed (no information)."""
@@ -572,71 +573,84 @@ def _join(boxes: list[list]) -> list:
 
 
 # ---- the constraints ----
-def invariant_terms(reach: Reach, lowering: Lowering, K: int) -> list[Term]:
-    """For each instant 0..K: its state lies in one of its boxes (hull bounds as units)."""
-    b = lowering.b
+def invariant_texts(reach: Reach, table: SymbolTable, K: int) -> list[str]:
+    """For each instant 0..K with boxes, "its state lies in one of them" as an SMT-LIB Bool
+    expression (`false` for an instant no state reaches; nothing after it)."""
     if reach.domain is None:
-        reach.domain = {}
-        table = lowering.table
-        for info in table.vars.values():
-            dom: tuple[Bound, Bound] = (None, None)
-            if info.type == "bool":
-                dom = (0, 1)
-            elif info.type.startswith("enum:"):
-                dom = (0, len(table.enums[info.type[5:]].members) - 1)
-            for index in info.instances():
-                base = info.name if not index else info.name + "." + ".".join(index)
-                reach.domain[base] = dom
-    memo = reach.terms.setdefault(id(b), {})
-    out: list[Term] = []
+        reach.domain = _domains(table)
+    out: list[str] = []
     for k in range(K + 1):
-        terms = memo.get(k)
-        if terms is None:
-            terms = memo[k] = _instant_terms(reach, b, k)
-        out.extend(terms)
-        if terms == [b.false]:
+        text = reach.texts.get(k, "")
+        if text == "":
+            text = reach.texts[k] = _instant_text(reach, k)
+        if text is None:
+            break
+        out.append(text)
+        if text == "false":
             break
     return out
 
 
-def _instant_terms(reach: Reach, b: TermBuilder, k: int) -> list[Term]:
-    boxes = reach.at(k)
-    if boxes is None:
-        return []
-    if not boxes:
-        return [b.false]
-    out: list[Term] = []
-    hull = _hull(boxes)
-    for i, name in enumerate(reach.names):
-        out.extend(_bounds(b, name, reach.sorts[i], k, hull[i], reach.domain.get(name)))
-    if len(boxes) > 1:
-        alts = []
-        for box in boxes:
-            parts = []
-            for i, name in enumerate(reach.names):
-                if box[i] != hull[i]:
-                    parts.extend(_bounds(b, name, reach.sorts[i], k, box[i], hull[i]))
-            alts.append(b.and_(parts))
-        out.append(b.or_(alts))
+def _domains(table: SymbolTable) -> dict[str, tuple[Bound, Bound]]:
+    out: dict[str, tuple[Bound, Bound]] = {}
+    for info in table.vars.values():
+        dom: tuple[Bound, Bound] = (None, None)
+        if info.type == "bool":
+            dom = (0, 1)
+        elif info.type.startswith("enum:"):
+            dom = (0, len(table.enums[info.type[5:]].members) - 1)
+        for index in info.instances():
+            base = info.name if not index else info.name + "." + ".".join(index)
+            out[base] = dom
     return out
 
 
-def _bounds(b: TermBuilder, name: str, sort: str, k: int, iv: tuple[Bound, Bound],
-            known: tuple[Bound, Bound] | None) -> list[Term]:
+def _instant_text(reach: Reach, k: int) -> str | None:
+    boxes = reach.at(k)
+    if boxes is None:
+        return None
+    if not boxes:
+        return "false"
+    assert reach.domain is not None
+    hull = _hull(boxes)
+    names = [f"{name}@{k}" for name in reach.names]
+    parts: list[str] = []
+    for i, name in enumerate(reach.names):
+        parts.extend(_bounds(names[i], reach.sorts[i], hull[i], reach.domain.get(name)))
+    if len(boxes) > 1:
+        alts = []
+        for box in boxes:
+            conj: list[str] = []
+            for i in range(len(names)):
+                if box[i] != hull[i]:
+                    conj.extend(_bounds(names[i], reach.sorts[i], box[i], hull[i]))
+            if not conj:
+                alts = []  # a box equal to the hull: the disjunction says nothing more
+                break
+            alts.append(conj[0] if len(conj) == 1 else f"(and {' '.join(conj)})")
+        if len(alts) == 1:
+            parts.append(alts[0])
+        elif alts:
+            parts.append(f"(or {' '.join(alts)})")
+    if not parts:
+        return "true"
+    return parts[0] if len(parts) == 1 else f"(and {' '.join(parts)})"
+
+
+def _bounds(sym: str, sort: str, iv: tuple[Bound, Bound],
+            known: tuple[Bound, Bound] | None) -> list[str]:
     lo, hi = iv
     klo, khi = known or (None, None)
-    sym = f"{name}@{k}"
-    out = []
     if sort == "Bool":
-        v = b.bvar(sym)
         if lo == 1:
-            out.append(v)
-        elif hi == 0:
-            out.append(b.not_(v))
-        return out
-    x = b.avar(sym, sort)
+            return [sym]
+        if hi == 0:
+            return [f"(not {sym})"]
+        return []
+    real = sort == "Real"
+    out = []
     if lo is not None and lo != klo:
-        out.append(b.cmp("<=", (lo, ((x, -1),))))  # lo - x <= 0
+        out.append(f"(<= {num_text(lo, real)} {sym})")
     if hi is not None and hi != khi:
-        out.append(b.cmp("<=", (-hi, ((x, 1),))))  # x - hi <= 0
+        out.append(f"(<= {sym} {num_text(hi, real)})")
     return out
