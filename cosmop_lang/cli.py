@@ -57,6 +57,9 @@ app = typer.Typer(
     add_completion=False,
     pretty_exceptions_enable=False,
     no_args_is_help=True,
+    # plain help and usage errors: rendering them with rich imports rich.markdown and
+    # markdown_it, ~0.1 s that would double `cosmopc --help`
+    rich_markup_mode=None,
     help="cosmopc: compile CLTLB(D) task specifications to bounded SMT problems and plans.\n\n"
     "Exit codes: 0 sat/success, 1 unsat (no trace or plan within the bound), 2 usage or input "
     "error, 3 unknown/timeout/resource limit, 4 internal error or certification failure, "
@@ -195,7 +198,8 @@ def _parse_bound(text: str | None) -> int | None | str:
         raise UsageError(f"--bound takes a whole number or `auto`, not {text!r}") from None
 
 
-SpecArg = typer.Argument(..., help="the .cltl specification", show_default=False)
+SpecArg = typer.Argument(..., help="the .cltl specification", show_default=False,
+                         metavar="SPEC")
 SceneOpt = typer.Option(None, "--scene", help="scene file (TOML or JSON) the spec takes")
 ConstOpt = typer.Option(None, "--const", help="override a constant: NAME=NUMBER (repeatable)")
 MaxTermsOpt = typer.Option(None, "--max-terms", min=1,
@@ -428,7 +432,8 @@ class ExampleName(str, Enum):
 
 @app.command()
 def example(
-    name: ExampleName = typer.Argument(..., help="cleanup (the paper's Example 1-2) or rooms"),
+    name: ExampleName = typer.Argument(..., help="cleanup (the paper's Example 1-2) or rooms",
+                                       metavar="NAME"),
     output: Path = typer.Option(..., "--output", "-o", help="folder to write into"),
     rooms: int = typer.Option(9, "--rooms", help="rooms: number of rooms (a square n*n)"),
     size: float = typer.Option(32.0, "--size", help="rooms: side of the square in metres"),
