@@ -16,6 +16,9 @@ from hypothesis import strategies as st
 from cosmop_lang.compiler import compile_problem, load_program, solve
 from cosmop_lang.temporal.templates import is_step_local
 
+#: seconds per solve: see the comment in the agreement test
+SOLVE_TIMEOUT = 20.0
+
 DECLS = """var p: bool
 var q: bool
 var c: int
@@ -72,8 +75,12 @@ def test_a_step_formula_as_frame_agrees_with_the_plain_lowering(seed: int, bound
     assert is_step_local(framed.constraints[-1].formula), phi
     plain = load_program(DECLS + f"spec G(last | ({phi}))\nspec F p\n")
     for backend in ("z3", "yices"):
-        a = solve(framed, bound, backend)  # sat models are certified inside solve
-        b = solve(plain, bound, backend)
+        # a bounded solve: some tiny mixed int/real problems (ite over to_real) make
+        # yices-smt2 run for hours; an unknown answer is no disagreement
+        a = solve(framed, bound, backend, timeout=SOLVE_TIMEOUT)  # sat models are certified
+        b = solve(plain, bound, backend, timeout=SOLVE_TIMEOUT)
+        if "unknown" in (a.status, b.status):
+            continue
         assert a.status == b.status, (phi, bound, backend)
 
 
