@@ -21,9 +21,13 @@ from .model.plan import extract_plan
 from .scene.model import Obstacle, Robot, Scene
 from .source import Source
 
-#: the library constants the runtime plans with when the user gives none: the paper's 0 lets
-#: plans touch walls and objects, where passive safety lets the robot not move at all
-RUN_CONSTS = {"clearance": Fraction(40)}
+#: the library constants the runtime plans with when the user gives none. The paper's 0 lets
+#: plans touch walls and objects, where passive safety lets the robot not move at all. 100 mm
+#: lets a 400 mm robot turn on the spot at every Go To waypoint, in a corner too: its corners
+#: sweep 200(sqrt 2 - 1) = 83 mm beyond its sides, and the DWA stops a few mm off a waypoint
+#: and keeps 5 mm (`DWAConfig.stall_margin`). With 40 mm, plans put waypoints in corners and
+#: against walls where the robot can neither turn nor drive away.
+RUN_CONSTS = {"clearance": Fraction(100)}
 
 
 def numeric_steps(plan: list[dict[str, Any]]) -> list[dict[str, Any]]:

@@ -158,8 +158,8 @@ def _campaign_test(cases, name: str, humans: int, seeds: int) -> list[Verdict]:
 @pytest.mark.parametrize("name", ["cleanup", "rooms9"])
 def test_among_people_no_violation_and_the_task_completes(cases, name, humans):
     verdicts = _campaign_test(cases, name, humans, SEEDS)
-    if humans == 6:  # identical seeds, identical logs: the run with the most replans again
-        again = max(verdicts, key=lambda v: (v.replans, -v.seed))
+    if humans == 6:  # identical seeds, identical logs: a replanned run (the cheapest) again
+        again = min(verdicts, key=lambda v: (v.replans == 0, v.cpu_s, v.seed))
         result, _ = cases[name].run(humans, again.seed)
         assert digest(result) == again.digest, again.seed
 

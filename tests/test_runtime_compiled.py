@@ -16,7 +16,8 @@ from cosmop_lang.scene.load import load_scene
 EXAMPLE = data_dir("examples") / "cleanup"
 
 
-@pytest.fixture(scope="module", params=[0, 40], ids=["clearance=0", "clearance=40"])
+@pytest.fixture(scope="module", params=[0, 40, 100],
+                ids=["clearance=0", "clearance=40", "clearance=100 (cosmopc run)"])
 def compiled(request):
     """(scene, plan) for the Clean Up task solved with the library's `clearance` constant."""
     scene = load_scene(EXAMPLE / "scene.toml")

@@ -50,6 +50,14 @@ class DWAConfig:
     goal_zone: float = 50.0  #: ... unless they end this close to the waypoint, mm
     turn_clearance: float = 1.0  #: a turn on the spot must keep the corners this clear, mm
     heading_tol: float = math.radians(1.0)  #: its heading tolerance, rad
+    #: the DWA reverses only towards a waypoint this close, or to get out of a local minimum
+    #: (mm): farther off, backing towards it scores well at once and ends up hugging a wall,
+    #: where turning on the spot first is the way
+    reverse_range: float = 600.0
+    #: no cycle may end closer than this to a static obstacle, unless it ends farther from
+    #: them than the robot is now (mm): creeping on into contact (admissibility allows it, ever
+    #: slower) leaves a robot that passive safety never lets move again
+    stall_margin: float = 5.0
 
 
 class GoToController:
@@ -155,7 +163,8 @@ class GoToController:
     def _drive(self, s: RobotState, per: Perception, dist: float) -> Command:
         lim, cfg = self.limits, self.cfg
         v_cap = math.sqrt(2 * cfg.approach_decel * lim.brake * max(dist - cfg.pos_tol / 2, 0.0))
-        v_lo, v_hi = self._v_window(s, min(lim.v_max, v_cap))
+        reverse = dist <= cfg.reverse_range or self._recover > 0
+        v_lo, v_hi = self._v_window(s, min(lim.v_max, v_cap), reverse)
         w_lo, w_hi = turn_window(s, self.limits)
         v_ideal, w_ideal = self._pose_control(s, dist, v_cap)
         vs = np.linspace(v_lo, v_hi, cfg.n_v)
@@ -171,6 +180,9 @@ class GoToController:
         if v_lo <= 0.0 <= v_hi and w_lo <= 0.0 <= w_hi:
             v1, w1 = slow_to_admissible(s, per.V, d_static, d_moving, v1, w1, lim, self.rho)
         ok = admissible_arcs(d_static, d_moving, per.V, s.v, s.omega, v1, w1, lim, self.rho)
+        if ok.any():
+            end_clear = self._cycle_end_clearance(s, per, v1[ok], w1[ok])
+            ok[ok] = (end_clear >= cfg.stall_margin) | (end_clear >= d_static)
         if not ok.any():
             return brake_command(s, lim)
         v1, w1 = v1[ok], w1[ok]
@@ -178,16 +190,42 @@ class GoToController:
         i = int(np.argmax(score))
         return Command(float(v1[i]), float(w1[i]))
 
-    def _v_window(self, s: RobotState, v_cap: float) -> tuple[float, float]:
-        """Reachable linear speeds; the sign of v does not flip within one cycle."""
+    def _cycle_end_clearance(
+        self, s: RobotState, per: Perception, v1: np.ndarray, w1: np.ndarray
+    ) -> np.ndarray:
+        """The footprint's clearance to static obstacles where each arc (v -> v1, w -> w1,
+        ramped over one cycle: the mean speeds) leaves the robot at the end of this cycle."""
+        eps = self.limits.cycle
+        v, w = (s.v + v1) / 2, (s.omega + w1) / 2
+        th = s.theta + w * eps
+        straight = np.abs(w) < 1e-9
+        r = np.where(straight, 0.0, v / np.where(straight, 1.0, w))
+        xs = np.where(
+            straight, s.x + v * eps * math.cos(s.theta), s.x + r * (np.sin(th) - math.sin(s.theta))
+        )
+        ys = np.where(
+            straight, s.y + v * eps * math.sin(s.theta), s.y - r * (np.cos(th) - math.cos(s.theta))
+        )
+        clear = squares_boundary_distance(xs, ys, th, self.half, per.box)
+        if len(per.rects):
+            clear = np.minimum(
+                clear, squares_rects_distance(xs, ys, th, self.half, per.rects).min(axis=1)
+            )
+        return clear
+
+    def _v_window(self, s: RobotState, v_cap: float, reverse: bool = True) -> tuple[float, float]:
+        """Reachable linear speeds; the sign of v does not flip within one cycle. Without
+        `reverse`, no backwards speed is reached (a reversing robot slows down)."""
         lim = self.limits
         dv_up, dv_down = lim.accel * lim.cycle, lim.brake * lim.cycle
         if s.v > 0:
             lo, hi = max(0.0, s.v - dv_down), min(v_cap, s.v + dv_up)
         elif s.v < 0:
             lo, hi = max(-lim.v_back, s.v - dv_up), min(0.0, s.v + dv_down)
+            if not reverse:
+                lo = hi
         else:
-            lo, hi = -min(lim.v_back, dv_up), min(v_cap, dv_up)
+            lo, hi = -min(lim.v_back, dv_up) if reverse else 0.0, min(v_cap, dv_up)
         return lo, max(lo, hi)
 
     def _pose_control(self, s: RobotState, dist: float, v_cap: float) -> tuple[float, float]:
