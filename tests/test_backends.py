@@ -235,7 +235,7 @@ def test_smtlib_timeout_kills_the_solver_and_the_session_goes_on() -> None:
 def test_smtlib_interrupt_leaves_no_process() -> None:
     before = child_pids()
     session = get_backend("smtlib:z3 -in").open("QF_LIA")
-    hard = pigeonhole(8)
+    hard = pigeonhole(10)  # minutes for z3; the solver starts (and parses) at the add already
     session.add(hard.declarations, hard.body)
     main = threading.main_thread().ident
     assert main is not None

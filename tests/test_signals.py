@@ -16,6 +16,7 @@ import os
 import signal
 import subprocess
 import sys
+import threading
 import time
 from collections.abc import Iterator
 from dataclasses import dataclass, field
@@ -382,10 +383,16 @@ def test_sigint_during_start_up_is_clean(start, hard_spec: Path) -> None:
         for line in run.process.stderr:
             if line.rstrip().endswith("| cosmop_lang.exitcodes"):
                 break
+        # keep reading: -X importtime writes tens of kB more, and a child blocked on a full
+        # stderr pipe can neither finish importing nor exit
+        rest: list[str] = []
+        drain = threading.Thread(target=rest.extend, args=(run.process.stderr,), daemon=True)
+        drain.start()
         time.sleep(delay)
         run.process.send_signal(signal.SIGINT)
         assert run.wait_exit(GRACE)
-        _, err = run.process.communicate(timeout=10)
+        drain.join(10)
+        err = "".join(rest)
         outcomes.append((delay, run.process.returncode, "Traceback" in err))
     assert all(code == 3 and not traceback for _, code, traceback in outcomes), outcomes
 
