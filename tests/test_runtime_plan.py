@@ -231,3 +231,16 @@ def test_exact_fractions_as_the_solver_writes_them_are_numbers(tmp_path):
     assert plan.steps[2].pose == (1650.0, -1000.0, 0.0)
     doc["plan"][2]["pose"] = ["3300/0", -1000, 0]
     assert "'pose'[0] must be a number" in error_for(tmp_path, doc).message
+
+
+@pytest.mark.parametrize("digits", [401, 5000])
+def test_a_whole_number_past_float_range_is_a_plan_error(tmp_path, digits):
+    # 401 digits: float() overflows; 5000: past Python's digit limit for reading an int
+    doc = plan_document()
+    doc["plan"][0]["pose"][0] = "@@"
+    text = json.dumps(doc).replace('"@@"', "9" * digits)
+    path = tmp_path / "plan.json"
+    path.write_text(text, encoding="utf-8")
+    with pytest.raises(PlanError) as e:
+        load_plan(path, SCENE)
+    assert "too large" in e.value.message or "too long" in e.value.message

@@ -81,6 +81,8 @@ def load_plan(path: str | Path, scene: Scene) -> Plan:
         raise PlanError(
             f"not valid JSON: {e.msg} at line {e.lineno} column {e.colno}", path=name
         ) from None
+    except ValueError:  # an integer past Python's digit limit for int(str)
+        raise PlanError("holds a number too long to read (over 4300 digits)", path=name) from None
     return parse_plan(data, scene, path=name)
 
 
@@ -212,16 +214,23 @@ def _step(item: Any, scene: Scene, number: int, path: str | None) -> PlanStep:
 def _number(x: Any, where: str, path: str | None) -> float:
     """A finite number: a JSON number, or an exact fraction string "n/d" as the solver writes
     reals that are no finite decimal."""
-    if isinstance(x, str) and _FRACTION.fullmatch(x.strip()):
-        n, d = x.strip().split("/")
-        if int(d) == 0:
-            raise PlanError(f"{where} must be a number, not {x!r}", path=path)
-        return float(Fraction(int(n), int(d)))
-    if isinstance(x, bool) or not isinstance(x, (int, float)):
+    fraction = isinstance(x, str) and _FRACTION.fullmatch(x.strip())
+    if not fraction and (isinstance(x, bool) or not isinstance(x, (int, float))):
         raise PlanError(f"{where} must be a number, not {x!r}", path=path)
-    if not math.isfinite(x):
+    try:
+        if fraction:
+            n, d = (int(part) for part in x.strip().split("/"))
+            value = float(Fraction(n, d)) if d != 0 else math.nan
+        else:
+            value = float(x)
+    except (OverflowError, ValueError):  # past float range, or past the digit limit
+        raise PlanError(f"{where} must be a finite number (this one is too large)",
+                        path=path) from None
+    if fraction and math.isnan(value):
+        raise PlanError(f"{where} must be a number, not {x!r}", path=path)
+    if not math.isfinite(value):
         raise PlanError(f"{where} must be finite, not {x!r}", path=path)
-    return float(x)
+    return value
 
 
 _FRACTION = re.compile(r"-?\d+/\d+")
