@@ -8,6 +8,7 @@ number of examples of each property is scaled by COSMOP_PROPERTY_SCALE (default 
 from __future__ import annotations
 
 import os
+import signal
 import subprocess
 import sys
 from dataclasses import dataclass
@@ -26,6 +27,15 @@ settings.register_profile("cosmop", derandomize=True, database=None, deadline=No
 settings.register_profile("fuzz", derandomize=False, deadline=None,
                           suppress_health_check=_QUIET, print_blob=True)
 settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "cosmop"))
+
+# A shell running the tests in the background (`cmd &` without job control) starts them with
+# SIGINT ignored, and every child inherits that: Ctrl-C would reach neither the in-process
+# interrupt tests nor the cosmopc processes the signal tests start. Python's own handler here
+# makes each exec'd child start with the default again.
+if signal.getsignal(signal.SIGINT) == signal.SIG_IGN:
+    signal.signal(signal.SIGINT, signal.default_int_handler)
+if signal.getsignal(signal.SIGTERM) == signal.SIG_IGN:
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
 
 
 @dataclass

@@ -242,7 +242,7 @@ def test_smtlib_interrupt_leaves_no_process() -> None:
     timer = threading.Timer(0.3, signal.pthread_kill, (main, signal.SIGINT))
     timer.start()
     with pytest.raises(KeyboardInterrupt):
-        session.check()
+        session.check((), timeout=60)  # not for ever if the interrupt never comes
     timer.join()
     assert child_pids() == before
     session.close()
