@@ -226,7 +226,7 @@ def step_invariants(program: Program, lowering: Lowering, K: int) -> list[str]:
     from .temporal.reach import invariant_texts, reachable
 
     reach = reachable(program, lowering, K)
-    return [] if reach is None else invariant_texts(reach, program.table, K)
+    return [] if reach is None else invariant_texts(reach, K)
 
 
 @deep

@@ -55,7 +55,7 @@ class IncrementalEncoder:
             self._reach = reachable(self.program, lowering, max(K, self.max_bound))
         if self._reach is None:
             return "", []
-        texts = invariant_texts(self._reach, self.program.table, K)
+        texts = invariant_texts(self._reach, K)
         defs = "".join(f"(define-fun _inv{k} () Bool {texts[k]})\n"
                        for k in range(self._invariants_sent, len(texts)))
         self._invariants_sent = max(self._invariants_sent, len(texts))

@@ -60,7 +60,7 @@ def _escapes(program, K: int) -> bool:
         return False
     if reach.at(K) is None:
         return False  # not computed: no claim about instant K
-    texts = invariant_texts(reach, program.table, K)
+    texts = invariant_texts(reach, K)
     # the invariant of instant K only (the earlier instants are checked at smaller K); when an
     # earlier instant has no box, no state reaches K at all
     inside = texts[K] if len(texts) > K else "false"

@@ -28,7 +28,6 @@ from ..ir.nodes import BINARY_TEMPORAL, UNARY_TEMPORAL, walk_postorder
 from ..smt.terms import Term, num_text
 
 if TYPE_CHECKING:
-    from ..check.symbols import SymbolTable
     from ..compiler import Program
     from .lower import Lowering
     from .templates import Templates
@@ -53,11 +52,11 @@ class Reach:
 
     names: list[str]
     sorts: list[str]
+    #: each variable's domain (bool 0..1, enum indices, else unbounded), as in the boxes
+    domains: list[tuple[Bound, Bound]]
     boxes: list[list[Box]]  # boxes[k]: instant k
     #: whether the last entry holds for every later instant too (a fixpoint, or no state)
     complete: bool = True
-    #: each variable's domain (bool 0..1, enum indices), filled by invariant_terms
-    domain: dict[str, tuple[Bound, Bound]] | None = None
     #: the SMT-LIB text of each instant's invariant (None: no information)
     texts: dict[int, str | None] = field(default_factory=dict)
 
@@ -171,7 +170,7 @@ def reachable(program: Program, lowering: Lowering, K: int) -> Reach | None:
     start = list(w.domain) + list(w.domain)
     box = _propagate_all(w, w.init, start)
     if box is None:
-        return Reach(w.names, w.sorts, [[]])
+        return Reach(w.names, w.sorts, w.domain, [[]])
     first: Box = tuple(box[:n])
     levels: list[list[Box]] = [[first]]
     cache: dict[Box, list[Box]] = {}
@@ -200,7 +199,7 @@ def reachable(program: Program, lowering: Lowering, K: int) -> Reach | None:
             break
         if w.work > budget:
             break
-    return Reach(w.names, w.sorts, levels, complete)
+    return Reach(w.names, w.sorts, w.domain, levels, complete)
 
 
 def _successors(w: _Window, box: Box, actions: list[int | None]) -> list[Box]:
@@ -573,11 +572,9 @@ def _join(boxes: list[list]) -> list:
 
 
 # ---- the constraints ----
-def invariant_texts(reach: Reach, table: SymbolTable, K: int) -> list[str]:
+def invariant_texts(reach: Reach, K: int) -> list[str]:
     """For each instant 0..K with boxes, "its state lies in one of them" as an SMT-LIB Bool
     expression (`false` for an instant no state reaches; nothing after it)."""
-    if reach.domain is None:
-        reach.domain = _domains(table)
     out: list[str] = []
     for k in range(K + 1):
         text = reach.texts.get(k, "")
@@ -591,32 +588,17 @@ def invariant_texts(reach: Reach, table: SymbolTable, K: int) -> list[str]:
     return out
 
 
-def _domains(table: SymbolTable) -> dict[str, tuple[Bound, Bound]]:
-    out: dict[str, tuple[Bound, Bound]] = {}
-    for info in table.vars.values():
-        dom: tuple[Bound, Bound] = (None, None)
-        if info.type == "bool":
-            dom = (0, 1)
-        elif info.type.startswith("enum:"):
-            dom = (0, len(table.enums[info.type[5:]].members) - 1)
-        for index in info.instances():
-            base = info.name if not index else info.name + "." + ".".join(index)
-            out[base] = dom
-    return out
-
-
 def _instant_text(reach: Reach, k: int) -> str | None:
     boxes = reach.at(k)
     if boxes is None:
         return None
     if not boxes:
         return "false"
-    assert reach.domain is not None
     hull = _hull(boxes)
     names = [f"{name}@{k}" for name in reach.names]
     parts: list[str] = []
     for i, name in enumerate(reach.names):
-        parts.extend(_bounds(names[i], reach.sorts[i], hull[i], reach.domain.get(name)))
+        parts.extend(_bounds(names[i], reach.sorts[i], hull[i], reach.domains[i]))
     if len(boxes) > 1:
         alts = []
         for box in boxes:
