@@ -196,37 +196,51 @@ def _has_real_terms(program: Program) -> bool:
     return False
 
 
-def lower_constraints(program: Program, lowering: Lowering) -> list[tuple[Constraint, Term]]:
-    """Each constraint as one Boolean term: at instant 0, or conjoined over steps 0..K-1."""
+def lower_constraints(program: Program, lowering: Lowering, *, combine_steps: bool = False
+                      ) -> list[tuple[Constraint, Term]]:
+    """Each constraint as one Boolean term: at instant 0, or conjoined over steps 0..K-1.
+
+    With `combine_steps`, the step-local constraints (temporal.templates) become one template,
+    a transition relation applied once per step, and one entry "the step constraints"."""
     from .temporal.templates import templates_of
 
     b = lowering.b
     templates = templates_of(b)
     out = []
+    local: list[Constraint] = []
     for c in program.constraints:
         if c.instants == "initial":
             out.append((c, lowering.at(c.formula)[0]))
         elif templates.is_local(c.formula):
+            if combine_steps:
+                local.append(c)
+                continue
             steps = [templates.apply(lowering, c.formula, k) for k in range(lowering.K)]
             out.append((c, b.and_(steps)))
         else:
             out.append((c, b.and_(lowering.at(c.formula)[: lowering.K])))
+    if local:
+        formulas = [c.formula for c in local]
+        steps = [templates.apply_all(lowering, formulas, k) for k in range(lowering.K)]
+        out.append((Constraint("the step constraints", None, b.true, "steps"), b.and_(steps)))
     return out
 
 
 def invariant_commands(compiled: CompiledProblem) -> str:
-    """The step invariants (temporal.reach) of a compiled problem, as `assert` commands."""
-    return "".join(f"(assert {t})\n" for t in step_invariants(compiled.program,
-                                                                compiled.lowering,
-                                                                compiled.bound))
+    """The step invariants (temporal.reach) of a compiled problem, as SMT-LIB commands."""
+    return step_invariants(compiled.program, compiled.lowering, compiled.bound)
 
 
-def step_invariants(program: Program, lowering: Lowering, K: int) -> list[str]:
-    """"State k lies in one of the boxes reachable at k", for k = 0..K, as SMT-LIB text."""
-    from .temporal.reach import invariant_texts, reachable
+def step_invariants(program: Program, lowering: Lowering, K: int) -> str:
+    """"State k lies in one of the boxes reachable at k", for k = 0..K, as `assert`s (after
+    the `define-fun` they share)."""
+    from .temporal.reach import invariant_preamble, invariant_texts, reachable
 
     reach = reachable(program, lowering, K)
-    return [] if reach is None else invariant_texts(reach, K)
+    if reach is None:
+        return ""
+    texts = invariant_texts(reach, K)
+    return invariant_preamble(reach, K) + "".join(f"(assert {t})\n" for t in texts)
 
 
 @deep
@@ -241,7 +255,7 @@ def compile_problem(program: Program, bound: int | None = None,
     K = resolve_bound(program, bound)
     builder = TermBuilder()
     lowering = Lowering(program.table, program.types, K, builder, max_terms)
-    roots = lower_constraints(program, lowering)
+    roots = lower_constraints(program, lowering, combine_steps=not named)
     domain = lowering.domain_constraints()
     printer = SmtPrinter()
     selectors: list[str] = []
@@ -263,7 +277,7 @@ def compile_problem(program: Program, bound: int | None = None,
         body_parts.append(f"(assert {text})\n")
     decls = lowering.declarations() + [(s, "Bool") for s in selectors]
     if invariants and not named:
-        body_parts.extend(f"(assert {t})\n" for t in step_invariants(program, lowering, K))
+        body_parts.append(step_invariants(program, lowering, K))
     body = "".join(builder.preamble) + "".join(printer.defs) + "".join(body_parts)
     problem = SmtProblem(logic_for(program.table, program), decls, body, selectors)
     return CompiledProblem(program, K, problem, lowering, roots, time.perf_counter() - start)

@@ -32,6 +32,7 @@ class IncrementalEncoder:
         #: the step invariants' boxes (temporal.reach), computed once for all bounds
         self._reach: Any = False
         self._invariants_sent = 0
+        self._preamble_sent = False
         self.max_terms = max_terms
         self.session = session
         self.builder = TermBuilder()
@@ -49,14 +50,18 @@ class IncrementalEncoder:
 
     def _invariants(self, lowering: Lowering, K: int) -> tuple[str, list[str]]:
         """`define-fun _invN` for the instants not defined yet, and the names for 0..K."""
-        from .temporal.reach import invariant_texts, reachable
+        from .temporal.reach import invariant_preamble, invariant_texts, reachable
 
         if self._reach is False:
             self._reach = reachable(self.program, lowering, max(K, self.max_bound))
         if self._reach is None:
             return "", []
         texts = invariant_texts(self._reach, K)
-        defs = "".join(f"(define-fun _inv{k} () Bool {texts[k]})\n"
+        preamble = ""
+        if not self._preamble_sent:
+            preamble = invariant_preamble(self._reach, K)
+            self._preamble_sent = preamble != ""
+        defs = preamble + "".join(f"(define-fun _inv{k} () Bool {texts[k]})\n"
                        for k in range(self._invariants_sent, len(texts)))
         self._invariants_sent = max(self._invariants_sent, len(texts))
         return defs, [f"_inv{k}" for k in range(len(texts))]
@@ -68,7 +73,8 @@ class IncrementalEncoder:
         selector = f"_end{K}"
         b = self.builder
         sel = b.bvar(selector)
-        roots = [term for _, term in lower_constraints(self.program, lowering)]
+        roots = [term for _, term in lower_constraints(self.program, lowering,
+                                                       combine_steps=True)]
         guarded = [b.implies(sel, b.and_(roots))]
         domain = lowering.domain_constraints()
         self.printer.count(guarded + domain)

@@ -217,3 +217,19 @@ def test_shifting_both_sides_of_an_atom_is_the_formula_operator(parts, shift, bo
              f"{formula_op}({left} {rel} {right}))")
     refuted = Spec(parts.signature, (f"!{claim}",))
     assert solve(load_program(refuted.text), bound).status == "unsat"
+
+
+# ---- (h) the evaluator's whole-trace judgement of an atom is its instant-by-instant one ----
+@examples(150)
+@given(case=specs_with_traces())
+def test_atoms_judged_over_the_whole_trace_equal_atoms_judged_per_instant(case) -> None:
+    from cosmop_lang.ir.nodes import walk_postorder
+
+    spec, bound, values = case
+    program = load_program(spec.text)
+    enum_index = {m: i for e in program.table.enums.values() for i, m in enumerate(e.members)}
+    fast = Evaluator(values, bound, enum_index)
+    slow = Evaluator(values, bound, enum_index)
+    atoms = [n for c in program.constraints for n in walk_postorder(c.formula) if n.op == "cmp"]
+    for n in atoms:
+        assert fast.truth(n) == [slow.atom(n, k) for k in range(bound + 1)], to_sexpr(n)

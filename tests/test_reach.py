@@ -18,7 +18,7 @@ from hypothesis import strategies as st
 from test_templates import DECLS, _formula
 
 from cosmop_lang.compiler import compile_problem, load_program, solve
-from cosmop_lang.temporal.reach import invariant_texts, reachable
+from cosmop_lang.temporal.reach import invariant_preamble, invariant_texts, reachable
 
 
 def _state_formula(rng: random.Random) -> str:
@@ -65,7 +65,7 @@ def _escapes(program, K: int) -> bool:
     # earlier instant has no box, no state reaches K at all
     inside = texts[K] if len(texts) > K else "false"
     script = (compiled.problem.declarations_text() + compiled.problem.body
-              + f"(assert (not {inside}))\n")
+              + invariant_preamble(reach, K) + f"(assert (not {inside}))\n")
     s = z3.Solver()
     s.set("timeout", 20_000)
     s.from_string(script)
@@ -135,3 +135,27 @@ def test_a_program_without_steps_has_no_boxes(bound: int) -> None:
     program = load_program("var c: int\ninit c == 0\nspec F c > 2\n")
     compiled = compile_problem(program, bound, invariants=False)
     assert reachable(program, compiled.lowering, bound) is None
+
+
+def test_instants_from_the_fixpoint_on_share_one_macro() -> None:
+    # c counts up to 2 or stays: from instant 2 on the states are {0, 1, 2} at every instant
+    program = load_program("var c: int\ninit c == 0\n"
+                           "primitive Up := c < 2 & next(c) == c + 1\n"
+                           "primitive Stay := next(c) == c\nspec true\n")
+    compiled = compile_problem(program, 6, invariants=False)
+    reach = reachable(program, compiled.lowering, 6)
+    assert reach is not None and reach.complete
+    texts = invariant_texts(reach, 6)
+    fixed = [k for k, t in enumerate(texts) if t.startswith("(_invfix ")]
+    assert fixed == [2, 3, 4, 5, 6]
+    assert texts[6] == "(_invfix " + " ".join(f"{n}@6" for n in reach.names) + ")"
+    preamble = invariant_preamble(reach, 6)
+    assert preamble.startswith("(define-fun _invfix ((p0 Int)")
+    assert invariant_preamble(reach, 2) == ""  # the fixpoint at one instant only: inline
+    # the macro holds exactly the reachable values: c = 3 at instant 6 is outside it, 2 inside
+    for value, status in ((3, z3.unsat), (2, z3.sat)):
+        s = z3.Solver()
+        s.from_string(compiled.problem.declarations_text() + compiled.problem.body + preamble
+                      + f"(assert {texts[6]})\n(assert (= c@6 {value}))\n")
+        assert s.check() == status
+    assert solve(program, 6).status == "sat"

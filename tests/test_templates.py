@@ -84,7 +84,7 @@ def test_a_step_formula_as_frame_agrees_with_the_plain_lowering(seed: int, bound
         assert a.status == b.status, (phi, bound, backend)
 
 
-def test_the_clean_up_encoding_defines_one_template_per_primitive_instance() -> None:
+def test_the_clean_up_encoding_applies_one_transition_template_per_step() -> None:
     from pathlib import Path
 
     from cosmop_lang.scene.load import load_scene
@@ -92,8 +92,12 @@ def test_the_clean_up_encoding_defines_one_template_per_primitive_instance() -> 
     root = Path(__file__).resolve().parent.parent / "examples" / "cleanup"
     program = load_program(root / "task.cltl", load_scene(root / "scene.toml"))
     text = compile_problem(program, 24).problem.body
-    # GoTo, Push x3, PickUp x2, Leave x2, and the frame: 9 step templates
-    assert text.count("(define-fun _step") == 9
+    # GoTo, Push x3, PickUp x2, Leave x2 and the frame in one template, applied at steps 0..23
+    assert text.count("(define-fun _step") == 1
+    assert text.count("(_step0 ") == 24
+    # named (for --explain): one template per primitive instance, so a core can name each
+    named = compile_problem(program, 24, named=True).problem.body
+    assert named.count("(define-fun _step") == 9
 
 
 @pytest.mark.parametrize("formula, local", [

@@ -26,6 +26,8 @@ class Evaluator:
         self.K = bound
         self.enum_index = enum_index
         self._truth: dict[int, list[bool]] = {}
+        #: per term (by id): its value at each instant (see `_term_row`)
+        self._rows: dict[int, list[Any] | None] = {}
 
     def holds(self, formula: Node, k: int = 0) -> bool:
         return self.truth(formula)[k]
@@ -150,7 +152,48 @@ class Evaluator:
         return [not self._since(nphi, npsi, k) for k in self._instants()]
 
     def f_cmp(self, n: Node) -> list[bool]:
-        return [self.atom(n, k) for k in self._instants()]
+        left, right = (self._term_row(a) for a in n.args)
+        if left is None or right is None:
+            return [self.atom(n, k) for k in self._instants()]
+        rel = _RELATIONS[n.attr]
+        # an instant where a shift leaves the trace (None) is judged by the general path
+        return [rel(a, b) if a is not None and b is not None else self.atom(n, k)
+                for k, (a, b) in enumerate(zip(left, right))]
+
+    def _term_row(self, root: Node) -> list[Any] | None:
+        """The value of a term at every instant, None where one of its shifts leaves the trace;
+        None for a term with an `ite` (judged instant by instant by `atom`)."""
+        rows = self._rows
+        if id(root) in rows:
+            return rows[id(root)]
+        K = self.K
+        for t in walk_postorder(root):
+            if id(t) in rows:
+                continue
+            op = t.op
+            row: list[Any] | None
+            if op == "num":
+                row = [_exact(t.attr)] * (K + 1)
+            elif op == "member":
+                row = [self.enum_index[t.attr[1]]] * (K + 1)
+            elif op == "var":
+                row = [_exact(v) for v in self.values[t.attr]]
+            elif op == "shift":
+                inner = rows[id(t.args[0])]
+                if inner is None:
+                    row = None
+                elif t.attr in ("next", "wnext"):
+                    row = inner[1:] + [None]
+                else:
+                    row = [None] + inner[:-1]
+            elif op in _ARITH and all(rows[id(a)] is not None for a in t.args):
+                fn = _ARITH[op]
+                row = [None if None in vals else fn(*vals)
+                       for vals in zip(*(rows[id(a)] for a in t.args))]
+            else:
+                row = None  # an ite (or anything else): no row
+            rows[id(t)] = row
+        return rows[id(root)]
 
     # ---- atoms and terms ----
     def atom(self, n: Node, k: int) -> bool:
@@ -234,9 +277,9 @@ class Evaluator:
     def _term_value(self, t: Node, i: int, out: dict[tuple[int, int], Fraction]) -> Fraction:
         op = t.op
         if op == "num":
-            return Fraction(t.attr)
+            return _exact(t.attr)
         if op == "var":
-            return Fraction(self.values[t.attr][i])
+            return _exact(self.values[t.attr][i])
         if op == "member":
             return Fraction(self.enum_index[t.attr[1]])
         if op == "shift":
@@ -251,7 +294,8 @@ class Evaluator:
 
 def _exact(x: Any) -> Any:
     """An int stays an int (exact, and faster than a Fraction); anything else is a Fraction."""
-    return x if type(x) is int else Fraction(x)
+    kind = type(x)
+    return x if kind is int or kind is Fraction else Fraction(x)
 
 
 _RELATIONS: dict[str, Callable[[Fraction, Fraction], bool]] = {
@@ -260,7 +304,7 @@ _RELATIONS: dict[str, Callable[[Fraction, Fraction], bool]] = {
 }
 _ARITH: dict[str, Callable[..., Fraction]] = {
     "neg": lambda a: -a, "add": lambda a, b: a + b, "sub": lambda a, b: a - b,
-    "mul": lambda a, b: a * b, "div": lambda a, b: a / b, "min": min, "max": max,
+    "mul": lambda a, b: a * b, "div": lambda a, b: Fraction(a) / b, "min": min, "max": max,
     "abs": lambda a: abs(a),
 }
 _FORMULA_RULES: dict[str, Callable[[Evaluator, Node], list[bool]]] = {

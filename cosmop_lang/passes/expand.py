@@ -44,6 +44,22 @@ class Rec:
 
 
 _POINT_FIELDS = {2: ("x", "y"), 3: ("x", "y", "heading")}
+_RECORD_FIELDS: dict[type, tuple[str, ...]] = {}
+
+
+def _record_fields(kind: type) -> tuple[str, ...]:
+    """The fields a scene record of this class offers (its dataclass fields but name, limits)."""
+    found = _RECORD_FIELDS.get(kind)
+    if found is None:
+        found = _RECORD_FIELDS[kind] = tuple(
+            f for f in getattr(kind, "__dataclass_fields__", {}) if f not in ("name", "limits"))
+    return found
+
+
+def _is_scene(obj: Any) -> bool:
+    from ..scene.model import Scene
+
+    return isinstance(obj, Scene)
 _FLIP = {"<": ">", "<=": ">=", ">": "<", ">=": "<=", "==": "==", "!=": "!="}
 
 
@@ -71,7 +87,8 @@ class Expander:
         return node
 
     def num(self, value: Fraction, span: Span | None) -> Node:
-        value = Fraction(value)
+        if type(value) is not Fraction:
+            value = Fraction(value)
         if too_large(value):  # checked at each fold: `A * A` chains stop here, not in bignums
             raise InputError(f"the exact value of {T.text_of(span)} has more than {MAX_DIGITS} "
                              "digits, more than cosmop-lang computes with", span)
@@ -280,19 +297,18 @@ class Expander:
         return self._field_of(obj, path, fname, node.span)
 
     def _field_of(self, obj: Any, path: str, fname: str, span: Span | None) -> Value:
-        full = f"{path}.{fname}"
         if isinstance(obj, tuple):
             names = _POINT_FIELDS.get(len(obj), ())
             if fname not in names:
                 raise NameError_(f"`{path}` has fields {', '.join(names)}; not `{fname}`", span)
             return self.num(obj[names.index(fname)], span)
-        from ..scene.model import Scene
-
-        if isinstance(obj, Scene) and fname in ("obstacles", "doors", "objects"):
+        full = f"{path}.{fname}"
+        is_scene = type(obj).__name__ == "Scene" and _is_scene(obj)
+        if is_scene and fname in ("obstacles", "doors", "objects"):
             raise TypeError_(f"`{full}` is a set; quantify over it (`forall x in {full}: ...`)", span)
-        fields = [f for f in getattr(obj, "__dataclass_fields__", {}) if f not in ("name", "limits")]
-        if isinstance(obj, Scene):
-            fields = ["workspace", "agent", "robot", "obstacles", "doors", "objects"]
+        fields = _record_fields(type(obj))
+        if is_scene:
+            fields = ("workspace", "agent", "robot", "obstacles", "doors", "objects")
         if fname not in fields:
             raise NameError_(
                 f"`{path}` has no field `{fname}`; its fields are {', '.join(fields)}", span)

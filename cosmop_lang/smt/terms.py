@@ -260,6 +260,9 @@ def num_text(x: Number, real: bool) -> str:
 
 
 def _num_text(x: Number, real: bool) -> str:
+    if type(x) is int:  # the common case, without building a Fraction
+        body = f"{abs(x)}.0" if real else str(abs(x))
+        return f"(- {body})" if x < 0 else body
     x = Fraction(x)
     neg = x < 0
     x = abs(x)

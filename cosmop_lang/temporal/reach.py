@@ -309,12 +309,12 @@ def _hull(boxes: list[Box]) -> Box:
 # ---- interval propagation ----
 def _propagate_all(w: _Window, terms: list[Term], box: list) -> list | None:
     for _ in range(_PASSES):
-        before = list(box)
+        before = box
         for t in terms:
             box = _prop(w, t, True, box)
             if box is None:
                 return None
-        if box == before:
+        if box is before or box == before:
             break
     return box
 
@@ -572,11 +572,40 @@ def _join(boxes: list[list]) -> list:
 
 
 # ---- the constraints ----
+#: the macro that holds the fixpoint's boxes, applied at each instant from the fixpoint on
+FIXPOINT_MACRO = "_invfix"
+
+
+def _fixpoint_start(reach: Reach, K: int) -> int | None:
+    """The first instant whose invariant is the fixpoint macro's application (None: no macro,
+    when the fixpoint holds at fewer than two instants of 0..K)."""
+    first = len(reach.boxes) - 1
+    if not reach.complete or not reach.boxes[-1] or K - first < 1:
+        return None
+    return first
+
+
+def invariant_preamble(reach: Reach, K: int) -> str:
+    """The `define-fun` the invariants of instants 0..K use (empty when they use none)."""
+    if _fixpoint_start(reach, K) is None:
+        return ""
+    params = [f"p{i}" for i in range(len(reach.names))]
+    body = _boxes_text(reach, reach.boxes[-1], params)
+    decls = " ".join(f"({p} {sort})" for p, sort in zip(params, reach.sorts))
+    return f"(define-fun {FIXPOINT_MACRO} ({decls}) Bool {body})\n"
+
+
 def invariant_texts(reach: Reach, K: int) -> list[str]:
     """For each instant 0..K with boxes, "its state lies in one of them" as an SMT-LIB Bool
-    expression (`false` for an instant no state reaches; nothing after it)."""
+    expression (`false` for an instant no state reaches; nothing after it). From the fixpoint
+    on (when it holds at two or more instants) the expression applies the macro of
+    `invariant_preamble`, which must come first."""
     out: list[str] = []
+    fix = _fixpoint_start(reach, K)
     for k in range(K + 1):
+        if fix is not None and k >= fix:
+            out.append(f"({FIXPOINT_MACRO} {' '.join(f'{n}@{k}' for n in reach.names)})")
+            continue
         text = reach.texts.get(k, "")
         if text == "":
             text = reach.texts[k] = _instant_text(reach, k)
@@ -594,10 +623,14 @@ def _instant_text(reach: Reach, k: int) -> str | None:
         return None
     if not boxes:
         return "false"
+    return _boxes_text(reach, boxes, [f"{name}@{k}" for name in reach.names])
+
+
+def _boxes_text(reach: Reach, boxes: list[Box], names: list[str]) -> str:
+    """"The state `names` lies in one of `boxes`" (not empty)."""
     hull = _hull(boxes)
-    names = [f"{name}@{k}" for name in reach.names]
     parts: list[str] = []
-    for i, name in enumerate(reach.names):
+    for i in range(len(names)):
         parts.extend(_bounds(names[i], reach.sorts[i], hull[i], reach.domains[i]))
     if len(boxes) > 1:
         alts = []

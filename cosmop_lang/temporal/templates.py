@@ -61,7 +61,12 @@ class Templates:
         self._window: Lowering | None = None
         self._local: dict[int, bool] = {}
         self._applied: dict[tuple[int, int], Term] = {}
-        self._made: dict[int, tuple[str, list[tuple[str, tuple[str, ...], int]], Term | None]] = {}
+        self._made: dict[int, tuple[str, tuple[tuple[str, tuple[str, ...], int], ...],
+                                    Term | None]] = {}
+        self._args: dict[tuple, tuple[str, ...]] = {}
+        self._made_all: dict[tuple[int, ...], tuple[str, tuple[tuple[str, tuple[str, ...], int],
+                                                               ...], Term | None]] = {}
+        self._defined = 0
 
     def is_local(self, formula: Node) -> bool:
         """`is_step_local`, remembered per formula (the bound scan asks once per bound)."""
@@ -78,17 +83,37 @@ class Templates:
             term = self._applied[key] = self._apply(lowering, formula, k)
         return term
 
+    def apply_all(self, lowering: Lowering, formulas: list[Node], k: int) -> Term:
+        """The conjunction of the formulas at step k, as one application of one template that
+        holds them all (a transition relation: one call per step instead of one per formula)."""
+        key = tuple(id(f) for f in formulas)
+        made = self._made_all.get(key)
+        if made is None:
+            window = self.window(lowering)
+            body = self.window_builder.and_([window.at(f)[0] for f in formulas])
+            made = self._made_all[key] = self._define_body(lowering, body)
+        return self._call(made, k)
+
     def _apply(self, lowering: Lowering, formula: Node, k: int) -> Term:
         made = self._made.get(id(formula))
         if made is None:
             made = self._define(lowering, formula)
             self._made[id(formula)] = made
+        return self._call(made, k)
+
+    def _call(self, made: tuple[str, tuple[tuple[str, tuple[str, ...], int], ...], Term | None],
+              k: int) -> Term:
         name, params, constant = made
         if constant is not None:
             return constant
-        from .lower import symbol_name
+        # primitives of one kind share their parameter lists: build each list's names once
+        key = (params, k)
+        args = self._args.get(key)
+        if args is None:
+            from .lower import symbol_name
 
-        args = tuple(symbol_name(var, index, k + offset) for var, index, offset in params)
+            args = tuple(symbol_name(var, index, k + offset) for var, index, offset in params)
+            self._args[key] = args
         return self.builder.call(name, args)
 
     def window(self, lowering: Lowering) -> Lowering:
@@ -100,10 +125,13 @@ class Templates:
         return self._window
 
     def _define(self, lowering: Lowering, formula: Node
-                ) -> tuple[str, list[tuple[str, tuple[str, ...], int]], Term | None]:
-        body = self.window(lowering).at(formula)[0]
+                ) -> tuple[str, tuple[tuple[str, tuple[str, ...], int], ...], Term | None]:
+        return self._define_body(lowering, self.window(lowering).at(formula)[0])
+
+    def _define_body(self, lowering: Lowering, body: Term
+                     ) -> tuple[str, tuple[tuple[str, tuple[str, ...], int], ...], Term | None]:
         if body.op in ("true", "false"):
-            return "", [], self.builder.const(body.op == "true")
+            return "", (), self.builder.const(body.op == "true")
         symbols = _symbols(body)
         params: list[tuple[str, tuple[str, ...], int]] = []
         rename: dict[str, str] = {}
@@ -115,11 +143,12 @@ class Templates:
             rename[sym] = pname
             params.append((var, index, int(instant)))
             decls.append(f"({pname} {sort})")
-        name = f"_step{len(self._made)}"
+        name = f"_step{self._defined}"
+        self._defined += 1
         printer = SmtPrinter(rename=rename, inline_all=True)
         text = printer.text(body)
         self.builder.preamble.append(f"(define-fun {name} ({' '.join(decls)}) Bool {text})\n")
-        return name, params, None
+        return name, tuple(params), None
 
 
 def _symbols(root: Term) -> dict[str, str]:
