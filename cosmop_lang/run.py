@@ -203,8 +203,8 @@ def library_constant(program: Program, name: str, default: Fraction) -> Fraction
     """The value of a declared numeric constant (after --const overrides), else `default`."""
     if name not in program.table.consts:
         return default
-    node = program.expander._const(name, None)
-    return node.attr if node.op == "num" else default
+    value = program.expander.named_constant(name)
+    return default if value is None else value
 
 
 def goto_boxes(scene: Scene, margin: Fraction) -> list[tuple[Fraction, Fraction, Fraction, Fraction]]:

@@ -194,6 +194,12 @@ class Expander:
         candidates = list(env) + t.all_names()
         raise NameError_(f"unknown name `{name}`{suggest(name, candidates)}", node.span)
 
+    def named_constant(self, name: str) -> Fraction | None:
+        """The value of the declared constant `name` (after overrides); None when it is not a
+        number (a constant may stand for a formula)."""
+        node = self._const(name, None)
+        return node.attr if node.op == "num" else None
+
     def _const(self, name: str, span: Span | None) -> Node:
         if name in self._const_values:
             value = self._const_values[name]
