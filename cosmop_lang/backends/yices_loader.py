@@ -11,8 +11,6 @@ backend. `install()` (run when `cosmop_lang.backends` is imported) puts an impor
 from __future__ import annotations
 
 import contextlib
-import ctypes.util
-import importlib.abc
 import importlib.machinery
 import importlib.util
 import io
@@ -22,6 +20,9 @@ import threading
 from collections.abc import Callable, Sequence
 from pathlib import Path
 from types import ModuleType
+from typing import Any
+
+# ctypes is imported only when yices_api is (every command imports this module: keep it light)
 
 #: set this to a library path to use it instead of the wheel's (a wrong path simulates a broken
 #: install; the tests use that)
@@ -83,6 +84,8 @@ def install() -> None:
 @contextlib.contextmanager
 def _find_library_answering(name: str, path: Path | None):
     """Temporarily make `ctypes.util.find_library(name)` return `path` (others unchanged)."""
+    import ctypes.util
+
     original: Callable[[str], str | None] = ctypes.util.find_library
     if path is None:
         yield
@@ -98,8 +101,8 @@ def _find_library_answering(name: str, path: Path | None):
         ctypes.util.find_library = original
 
 
-class _YicesApiFinder(importlib.abc.MetaPathFinder):
-    """Finds `yices_api` as usual but loads it through `_ShimLoader`."""
+class _YicesApiFinder:
+    """Finds `yices_api` as usual but loads it through `_ShimLoader` (a meta path finder)."""
 
     def find_spec(
         self, fullname: str, path: Sequence[str] | None, target: ModuleType | None = None
@@ -113,10 +116,11 @@ class _YicesApiFinder(importlib.abc.MetaPathFinder):
         return spec
 
 
-class _ShimLoader(importlib.abc.Loader):
-    """Runs the real loader with find_library patched; any failure becomes ImportError."""
+class _ShimLoader:
+    """Runs the real loader with find_library patched; any failure becomes ImportError (an
+    importlib loader)."""
 
-    def __init__(self, inner: importlib.abc.Loader) -> None:
+    def __init__(self, inner: Any) -> None:
         self.inner = inner
 
     def create_module(self, spec: importlib.machinery.ModuleSpec) -> ModuleType | None:
