@@ -323,6 +323,20 @@ def _prop(w: _Window, t: Term, pos: bool, box: list) -> list | None:
     """Tighten `box` so that it still holds every point where t (pos) or not t (not pos) holds;
     None if there is none. `box` is not modified (a new list is returned when it changes)."""
     op = t.op
+    if op == "cmp":  # the most frequent case first
+        unit = w.units.get((t.id, pos))
+        if unit is not None:
+            # a bound on one symbol: meet with the interval it allows (computed once)
+            i, iv = unit
+            w.work += 1
+            return None if iv is None else _meet(box, i, iv, w.is_int[i])
+        return _prop_cmp(w, t, pos, box)
+    if op == "and" and pos or op == "or" and not pos:
+        for c in t.args:
+            box = _prop(w, c, pos, box)
+            if box is None:
+                return None
+        return box
     if op == "true":
         return box if pos else None
     if op == "false":
@@ -334,12 +348,6 @@ def _prop(w: _Window, t: Term, pos: bool, box: list) -> list | None:
         if i is None:
             return box
         return _meet(box, i, (1, 1) if pos else (0, 0), True)
-    if op == "and" and pos or op == "or" and not pos:
-        for c in t.args:
-            box = _prop(w, c, pos, box)
-            if box is None:
-                return None
-        return box
     if op == "or" or op == "and":
         if any(_entailed(w, c, pos, box) for c in t.args):
             return box
@@ -365,8 +373,6 @@ def _prop(w: _Window, t: Term, pos: bool, box: list) -> list | None:
         if not results:
             return None
         return results[0] if len(results) == 1 else _join(results)
-    if op == "cmp":
-        return _prop_cmp(w, t, pos, box)
     return box  # call and anything else: no information
 
 
