@@ -252,22 +252,33 @@ def _prune(boxes: list[Box], w: _Window) -> list[Box]:
     # larger boxes first (a box can only be inside one at least as large)
     order = sorted(range(len(boxes)), key=lambda i: _size(boxes[i]), reverse=True)
     keep: list[int] = []
-    # kept boxes grouped by their first interval: a box can only be inside a box of a group
-    # whose interval holds its own
-    groups: dict[tuple[Bound, Bound], list[Box]] = {}
+    # kept boxes grouped by their first interval, then by their second: a box can only be
+    # inside a box of a group whose intervals hold its own
+    groups: dict[tuple[Bound, Bound], dict[Any, list[Box]]] = {}
+    two = w.n > 1
     for i in order:
         b = boxes[i]
         lo, hi = b[0]
+        lo2, hi2 = b[1] if two else (None, None)
         found = False
-        for (glo, ghi), members in groups.items():
-            if ((glo is None or (lo is not None and glo <= lo))
-                    and (ghi is None or (hi is not None and hi <= ghi))
-                    and any(_inside(b, m) for m in members)):
-                found = True
+        for (glo, ghi), inner in groups.items():
+            if not ((glo is None or (lo is not None and glo <= lo))
+                    and (ghi is None or (hi is not None and hi <= ghi))):
+                continue
+            for key, members in inner.items():
+                if two:
+                    klo, khi = key
+                    if not ((klo is None or (lo2 is not None and klo <= lo2))
+                            and (khi is None or (hi2 is not None and hi2 <= khi))):
+                        continue
+                if any(_inside(b, m) for m in members):
+                    found = True
+                    break
+            if found:
                 break
         if not found:
             keep.append(i)
-            groups.setdefault(b[0], []).append(b)
+            groups.setdefault(b[0], {}).setdefault(b[1] if two else None, []).append(b)
     keep.sort()
     out = [boxes[i] for i in keep]
     if len(out) > MAX_BOXES:
