@@ -6,8 +6,8 @@ gets SIGINT or SIGTERM, sent to the process (`kill -INT PID`) or to its whole pr
 terminal's Ctrl-C). It must exit 3 (the table's "unknown": `cosmopc: interrupted`, or z3's own
 `unknown (interrupted)`), print no traceback, and leave no process behind: every descendant seen
 while it ran (tracked from /proc, or psutil when installed, through new sessions too: portfolio
-workers start their own) must be gone a second after it exits. Whatever a test finds still
-running, it kills by pid afterwards.
+workers start their own; the forked child that holds a cvc5 session) must be gone a second
+after it exits. Whatever a test finds still running, it kills by pid afterwards.
 """
 
 from __future__ import annotations
@@ -232,6 +232,8 @@ def solving_cpu(hard_spec: Path) -> float:
     return 1.5 * _compile_cpu(hard_spec) + 1.0
 
 
+#: backends whose session is a forked child of cosmopc (cosmop_lang.backends.forked)
+FORKED = ("cvc5", "pysmt:cvc5")
 #: what shows that a run is solving: its solver processes, by name
 SOLVER_CHILDREN = {
     "smtlib:z3 -in": ("z3",),
@@ -251,6 +253,10 @@ def solving(backend: str, cpu: float):
             busy = all(cpu_seconds(p.pid) > 0.5 for p in workers if p.pid not in parents)
             return len(workers) >= 3 and any(p.name == "yices-smt2" for p in found) and busy
         return ready
+    if backend in FORKED:
+        # the session's child, past reading the (small) problem: busy in the check
+        return lambda run: any(p.ppid == run.pid and cpu_seconds(p.pid) > 0.5
+                               for p in run.look())
     names = SOLVER_CHILDREN.get(backend)
     if names is not None:
         return lambda run: any(p.name in names for p in run.look())
@@ -289,6 +295,8 @@ BACKENDS = [
     _backend("yices"),
     _backend("portfolio"),
 ]
+#: those that keep the GIL during a check, so their session is a forked child
+FORKED_BACKENDS = [_backend("cvc5"), _backend("pysmt:cvc5")]
 
 
 @pytest.mark.parametrize("sig", SIGNALS)
@@ -304,7 +312,7 @@ def test_a_signal_to_the_process_ends_solve_cleanly(backend: str, sig: signal.Si
 
 @pytest.mark.slow
 @pytest.mark.parametrize("sig", SIGNALS)
-@pytest.mark.parametrize("backend", BACKENDS)
+@pytest.mark.parametrize("backend", BACKENDS + FORKED_BACKENDS)
 def test_a_signal_to_the_process_group_ends_solve_cleanly(backend: str, sig: signal.Signals,
                                                           start, hard_spec: Path,
                                                           solving_cpu: float) -> None:
@@ -322,35 +330,40 @@ def test_ctrl_c_to_the_group_ends_a_pipe_backend_cleanly(start, hard_spec: Path)
     assert_ended_cleanly(run, "SIGINT to cosmopc's process group")
 
 
-@pytest.mark.skipif(not installed("cvc5"), reason="backend cvc5 is not installed")
-@pytest.mark.parametrize("sig", SIGNALS_SLOW_TERM)
-def test_cvc5_ends_by_its_timeout_after_a_signal(sig: signal.Signals, start, hard_spec: Path,
-                                                 solving_cpu: float) -> None:
-    """docs/backends.md: cvc5 holds on to the interpreter during a check; the signal is seen
-    when the check ends, at the latest at the timeout."""
-    timeout = 6.0
-    run = start("solve", hard_spec, "--backend", "cvc5", "--timeout", str(timeout))
-    run.wait_for(solving("cvc5", solving_cpu))
-    os.kill(run.pid, sig)
-    sent = time.monotonic()
-    assert run.wait_exit(timeout + GRACE), "cvc5 did not end even at its timeout"
-    assert time.monotonic() - sent <= timeout + GRACE
-    assert_ended_cleanly(run, f"{sig.name} to cosmopc (cvc5, --timeout {timeout})")
-
-
-@pytest.mark.slow
-@pytest.mark.skipif(not installed("cvc5"), reason="backend cvc5 is not installed")
-@pytest.mark.xfail(strict=True, raises=AssertionError,
-                   reason="limitation (docs/backends.md): cvc5 and pysmt:cvc5 keep "
-                   "the GIL during a check, so without --timeout SIGINT/SIGTERM is not seen "
-                   "until the check ends (minutes here)")
-@pytest.mark.parametrize("backend", ["cvc5", "pysmt:cvc5"])
+@pytest.mark.parametrize("backend", FORKED_BACKENDS)
 def test_cvc5_without_a_timeout_ends_on_sigint(backend: str, start, hard_spec: Path,
                                                solving_cpu: float) -> None:
+    """cvc5 keeps the GIL for a whole check; the check runs in a forked child, so the signal is
+    seen at once, and the child is killed (cosmop_lang.backends.forked)."""
     run = start("solve", hard_spec, "--backend", backend)
     run.wait_for(solving(backend, solving_cpu))
     os.kill(run.pid, signal.SIGINT)
     assert_ended_cleanly(run, f"SIGINT to cosmopc ({backend})")
+
+
+@pytest.mark.parametrize("backend", [_backend("cvc5"), _backend("pysmt:cvc5", pytest.mark.slow)])
+def test_cvc5_without_a_timeout_ends_on_sigterm(backend: str, start, hard_spec: Path,
+                                                solving_cpu: float) -> None:
+    run = start("solve", hard_spec, "--backend", backend)
+    run.wait_for(solving(backend, solving_cpu))
+    os.kill(run.pid, signal.SIGTERM)
+    assert_ended_cleanly(run, f"SIGTERM to cosmopc ({backend})")
+
+
+@pytest.mark.skipif(not installed("cvc5"), reason="backend cvc5 is not installed")
+@pytest.mark.parametrize("sig", SIGNALS_SLOW_TERM)
+def test_cvc5_with_a_timeout_ends_on_a_signal_long_before_it(sig: signal.Signals, start,
+                                                             hard_spec: Path,
+                                                             solving_cpu: float) -> None:
+    """The signal, not the timeout, ends the check (it once had to wait for the timeout)."""
+    timeout = 120.0
+    run = start("solve", hard_spec, "--backend", "cvc5", "--timeout", str(timeout))
+    run.wait_for(solving("cvc5", solving_cpu))
+    os.kill(run.pid, sig)
+    sent = time.monotonic()
+    assert run.wait_exit(GRACE), f"cvc5 still runs {GRACE} s after {sig.name}"
+    assert time.monotonic() - sent < GRACE
+    assert_ended_cleanly(run, f"{sig.name} to cosmopc (cvc5, --timeout {timeout})")
 
 
 @pytest.mark.skipif(not installed("pysmt:yices"), reason="backend pysmt:yices is not installed")

@@ -2,7 +2,8 @@
 
 One `SymbolManager` lives as long as the session, so every `add` sees the declarations and
 `define-fun`s of the earlier ones. Each command is parsed and run in C++; Python only loops once
-per command, never per node.
+per command, never per node. The session lives in a forked child process (`forked`): cvc5 holds
+the GIL for a whole check, and Ctrl-C and SIGTERM must end one at once.
 """
 
 from __future__ import annotations
@@ -13,6 +14,7 @@ from fractions import Fraction
 from typing import Any
 
 from ..errors import BackendError, UsageError
+from . import forked
 from .base import Backend, CheckResult, Session, Sort, Value
 from .smtlib_text import bare, declarations_text
 
@@ -22,7 +24,8 @@ _REASONS = {"TIMEOUT": "timeout", "INTERRUPTED": "interrupted", "INCOMPLETE": "i
 
 class Cvc5Backend(Backend):
     name = "cvc5"
-    description = "cvc5 in-process; the problem parsed by cvc5's own SMT-LIB2 InputParser"
+    description = ("cvc5 through its Python API, in a forked child process; the problem "
+                   "parsed by cvc5's own SMT-LIB2 InputParser")
 
     def is_installed(self) -> bool:
         return importlib.util.find_spec("cvc5") is not None
@@ -39,6 +42,8 @@ class Cvc5Backend(Backend):
             raise UsageError(f"the cvc5 backend does not take logic {logic!r}")
         if not self.is_installed():
             raise BackendError("cvc5 is not installed (pip install cvc5)")
+        if forked.ENABLED:  # cvc5 keeps the GIL during a check: it runs in a child process
+            return forked.ForkedSession(lambda: Cvc5Session(logic), "cvc5")
         return Cvc5Session(logic)
 
 

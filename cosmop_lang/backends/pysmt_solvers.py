@@ -3,6 +3,7 @@
 pysmt's `SmtLibParser` turns the text into formulas of an explicit `Environment` (never pysmt's
 global one) and a pysmt `Solver` converts them node by node for the native solver. This is
 slower than the native readers and exists as a cross-check and as the documented pysmt path.
+A `pysmt:cvc5` session lives in a forked child process (`forked`), as the `cvc5` backend's does.
 """
 
 from __future__ import annotations
@@ -16,7 +17,7 @@ from fractions import Fraction
 from typing import Any
 
 from ..errors import BackendError, UsageError
-from . import yices_loader
+from . import forked, yices_loader
 from .base import Backend, CheckResult, Session, Sort, Value
 from .smtlib_text import bare, declarations_text
 
@@ -42,6 +43,8 @@ class PysmtBackend(Backend):
         self.solver = solver
         self.name = f"pysmt:{solver}"
         self.description = f"{solver} through pysmt: SmtLibParser, then pysmt's {solver} solver"
+        if solver == "cvc5":
+            self.description += ", in a forked child process"
 
     def is_installed(self) -> bool:
         if importlib.util.find_spec("pysmt") is None:
@@ -76,6 +79,9 @@ class PysmtBackend(Backend):
         if not self.is_installed():
             reason = yices_loader.load_error() if self.solver == "yices" else None
             raise BackendError(f"{self.name} is not installed" + (f": {reason}" if reason else ""))
+        if self.solver == "cvc5" and forked.ENABLED:
+            # cvc5 keeps the GIL during a check: the session lives in a child process
+            return forked.ForkedSession(lambda: PysmtSession("cvc5", logic), self.name)
         return PysmtSession(self.solver, logic)
 
 
