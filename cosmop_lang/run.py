@@ -193,10 +193,13 @@ class CompilerReplanner:
 
 
 def person_obstacle(name: str, person: dict[str, Any]) -> Obstacle:
-    """A person (x, y, radius, as the supervisor reports them) as the square around their disc."""
-    px, py, r = person["x"], person["y"], person["radius"]
-    return Obstacle(name, (Fraction(round(px - r)), Fraction(round(py - r))),
-                    (Fraction(round(px + r)), Fraction(round(py + r))))
+    """A person (x, y, radius, as the supervisor reports them) as the square around their disc
+    grown by `keep`, the distance the Go To controller keeps from people (beyond the plan's
+    clearance, which a waypoint may use up: the robot would stall short of it)."""
+    px, py = person["x"], person["y"]
+    r = person["radius"] + person.get("keep", 0.0)
+    return Obstacle(name, (Fraction(math.floor(px - r)), Fraction(math.floor(py - r))),
+                    (Fraction(math.ceil(px + r)), Fraction(math.ceil(py + r))))
 
 
 def library_constant(program: Program, name: str, default: Fraction) -> Fraction:

@@ -132,5 +132,9 @@ def test_a_start_next_to_a_wall_is_snapped_to_where_go_to_can_leave():
 
 
 def test_a_person_becomes_the_square_around_their_disc():
+    # rounded outwards, so that the square holds the whole disc
     o = person_obstacle("p", {"x": 100.4, "y": -50.0, "radius": 250.0})
-    assert (o.p1, o.p2) == ((-150, -300), (350, 200))
+    assert (o.p1, o.p2) == ((-150, -300), (351, 200))
+    # grown by the distance the controller keeps from people (the supervisor reports it)
+    o = person_obstacle("p", {"x": 100.4, "y": -50.0, "radius": 250.0, "keep": 115.0})
+    assert (o.p1, o.p2) == ((-265, -415), (466, 315))

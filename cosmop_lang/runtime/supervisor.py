@@ -223,6 +223,9 @@ class Supervisor:
             step.pose[0], step.pose[1], math.radians(step.pose[2]), w.half, c.pos, c.radius
         )
         speeds = np.hypot(*c.velocities().T) if len(c.names) else np.zeros(0)
+        # how far beyond a person's disc the Go To controller keeps its footprint: within
+        # 2 V eps it could not set off again until they move (dwa.py), plus its contact margin
+        keep = 2.0 * c.max_speed * w.limits.cycle + self.dwa.contact_margin
         out = []
         for j, name in enumerate(c.names):
             on_waypoint = bool(near_goal[j] <= w.half)
@@ -233,6 +236,7 @@ class Supervisor:
                         "x": float(c.pos[j, 0]),
                         "y": float(c.pos[j, 1]),
                         "radius": float(c.radius[j]),
+                        "keep": float(keep),
                         "speed": float(speeds[j]),
                         "on_waypoint": on_waypoint,
                     }
