@@ -60,9 +60,26 @@ def compiled_script(tmp_path: Path, text: str, bound: int) -> str:
     return result.stdout
 
 
-def run_binary(argv: list[str], script: str) -> str:
-    run = subprocess.run(argv, input=script, check=False, capture_output=True, text=True, timeout=60)
+def run_binary(argv: list[str], script: str, timeout: float = 60) -> str:
+    run = subprocess.run(argv, input=script, check=False, capture_output=True, text=True,
+                         timeout=timeout)
     return run.stdout + run.stderr
+
+
+#: seconds yices-smt2 gets before its answer is taken from `yices-smt2 --mcsat` instead
+YICES_PATIENCE = 20
+
+
+def run_yices(script: str) -> str:
+    """yices-smt2's output; when its branch and bound runs away (docs/quirks), that of --mcsat.
+
+    Our shapes answer in milliseconds; the yices backend hands a runaway check to z3 itself.
+    """
+    assert YICES is not None
+    try:
+        return run_binary([YICES], script, timeout=YICES_PATIENCE)
+    except subprocess.TimeoutExpired:  # (subprocess.run has killed it)
+        return run_binary([YICES, "--mcsat"], script)
 
 
 def answer_of(output: str, expected: str) -> str:
@@ -135,7 +152,7 @@ def check_binaries_agree(tmp_path: Path, text: str, bound: int) -> str:
             full = {n: model.get(n, _default(n, program)) for n in names}
             certify(program, Trace.from_model(program.table, bound, full))
     if YICES is not None:
-        output = run_binary([YICES], script)
+        output = run_yices(script)
         assert answer_of(output, expected) == expected, output[:2000]
     return expected
 
@@ -196,6 +213,18 @@ def test_yices_accepts_int_specs_with_real_valued_terms(tmp_path: Path, formula:
     text = f"var c: int\nvar p: bool\nspec {formula}"
     output = run_binary([str(YICES)], compiled_script(tmp_path, text, 0))
     assert answer_of(output, "sat") == "sat"
+
+
+QUIRK_SPEC = Path(__file__).resolve().parents[1] / "docs" / "quirks" / "yices-lira-hang.cltl"
+
+
+@needs_yices
+def test_mcsat_and_z3_answer_the_quirk_at_once(tmp_path: Path) -> None:
+    """docs/quirks/yices-lira-hang.cltl at bound 2, where yices-smt2 2.6.5 itself never ends."""
+    script = compiled_script(tmp_path, QUIRK_SPEC.read_text(encoding="utf-8"), 2)
+    assert answer_of(run_binary([str(YICES), "--mcsat"], script, timeout=30), "sat") == "sat"
+    if Z3 is not None:
+        assert answer_of(run_binary([Z3, "-in"], script, timeout=30), "sat") == "sat"
 
 
 @needs_z3

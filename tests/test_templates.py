@@ -16,7 +16,8 @@ from hypothesis import strategies as st
 from cosmop_lang.compiler import compile_problem, load_program, solve
 from cosmop_lang.temporal.templates import is_step_local
 
-#: seconds per solve: see the comment in the agreement test
+#: seconds per solve, a safety net: every one of these answers in milliseconds, so running into
+#: the limit (an unknown answer) is a failure, not a hang of the suite
 SOLVE_TIMEOUT = 20.0
 
 DECLS = """var p: bool
@@ -75,12 +76,11 @@ def test_a_step_formula_as_frame_agrees_with_the_plain_lowering(seed: int, bound
     assert is_step_local(framed.constraints[-1].formula), phi
     plain = load_program(DECLS + f"spec G(last | ({phi}))\nspec F p\n")
     for backend in ("z3", "yices"):
-        # a bounded solve: some tiny mixed int/real problems (ite over to_real) make
-        # yices-smt2 run for hours; an unknown answer is no disagreement
+        # some tiny mixed int/real frames send yices-smt2's branch and bound round for ever
+        # (docs/quirks/yices-lira-hang.cltl): the yices backend hands such a check to z3
         a = solve(framed, bound, backend, timeout=SOLVE_TIMEOUT)  # sat models are certified
         b = solve(plain, bound, backend, timeout=SOLVE_TIMEOUT)
-        if "unknown" in (a.status, b.status):
-            continue
+        assert "unknown" not in (a.status, b.status), (phi, bound, backend, a.reason, b.reason)
         assert a.status == b.status, (phi, bound, backend)
 
 

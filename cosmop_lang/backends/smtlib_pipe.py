@@ -93,9 +93,13 @@ class SmtLibBackend(Backend):
 class PipeSession(Session):
     """One solver process; restarted (and fed the transcript again) after a timeout kill."""
 
-    def __init__(self, argv: list[str], logic: str, name: str) -> None:
+    def __init__(self, argv: list[str], logic: str, name: str, *,
+                 merge_stderr: bool = False) -> None:
         self._argv = argv
         self._name = name
+        #: the solver's stderr joins its stdout in one ordered stream: what it writes about a
+        #: check (its progress lines, which `_diagnostic` picks out) comes before the answer
+        self._merge_stderr = merge_stderr
         self._preamble = (
             "(set-option :produce-models true)\n"
             "(set-option :produce-unsat-assumptions true)\n"
@@ -119,8 +123,9 @@ class PipeSession(Session):
         if self._process is not None:
             return self._process
         try:
+            stderr = subprocess.STDOUT if self._merge_stderr else subprocess.PIPE
             process = subprocess.Popen(self._argv, stdin=subprocess.PIPE, stdout=subprocess.PIPE,
-                                       stderr=subprocess.PIPE, bufsize=0)
+                                       stderr=stderr, bufsize=0)
         except OSError as exc:
             raise BackendError(f"{self._name}: cannot start {self._argv[0]}: {exc}") from exc
         self._process = process
@@ -129,7 +134,9 @@ class PipeSession(Session):
         self._reader = SexprReader()
         self._finalizer = weakref.finalize(self, _kill, process)
         threading.Thread(target=_pump, args=(process.stdout, self._lines), daemon=True).start()
-        threading.Thread(target=_drain, args=(process.stderr, self._errors), daemon=True).start()
+        if process.stderr is not None:
+            threading.Thread(target=_drain, args=(process.stderr, self._errors),
+                             daemon=True).start()
         self._write_async(self._preamble + "".join(self._transcript))
         return process
 
@@ -197,7 +204,19 @@ class PipeSession(Session):
                 continue
             if line is None:
                 self._fail("the solver exited")
+            if self._between_answers() and self._diagnostic(line):
+                continue  # a line about the solver's work, between answers: not an answer
             self._reader.feed(line)
+
+    def _between_answers(self) -> bool:
+        """Whether no answer has begun in what the reader holds (only white space is left)."""
+        held = self._reader.pending()
+        return not held or held.isspace()  # (stops at the first character of an answer)
+
+    def _diagnostic(self, line: str) -> bool:
+        """Whether an output line that starts between answers is the solver's own report of
+        its work rather than (part of) an answer; it may raise to end the check."""
+        return False
 
     def _answer(self, deadline: float | None = None) -> str:
         """The next answer that is not `success`/`unsupported`; an `(error ...)` raises."""
