@@ -124,22 +124,30 @@ def smallest_bound(program: Program, min_bound: int = 0, max_bound: int = 100, *
             compile_s += t1 - t0
             solve_s += t2 - t1
             tried.append({"bound": K, "status": result.status, "seconds": round(t2 - t0, 6)})
+            winner = getattr(result, "winner", "") or ""
+            if winner:
+                tried[-1]["winner"] = winner  # another solver answered (a portfolio, a rescue)
             if result.status == "unknown":
                 return _outcome("unknown", K, backend, None, tried, compile_s, solve_s,
-                                result.reason)
+                                result.reason, winner)
             if result.status == "sat":
                 lowering = Lowering(program.table, program.types, K, encoder.builder)
                 symbols = lowering.declarations()
                 values = session.values(symbols) if symbols else {}
                 trace = Trace.from_model(program.table, K, values)
                 certify(program, trace)
-                return _outcome("sat", K, backend, trace, tried, compile_s, solve_s)
-    return _outcome("unsat", max_bound, backend, None, tried, compile_s, solve_s)
+                return _outcome("sat", K, backend, trace, tried, compile_s, solve_s,
+                                winner=winner)
+    last = tried[-1].get("winner", "") if tried else ""
+    return _outcome("unsat", max_bound, backend, None, tried, compile_s, solve_s, winner=last)
 
 
 def _outcome(status: str, K: int, backend: str, trace: Trace | None, tried: list[dict[str, Any]],
-             compile_s: float, solve_s: float, reason: str = "") -> SolveOutcome:
+             compile_s: float, solve_s: float, reason: str = "", winner: str = ""
+             ) -> SolveOutcome:
     outcome = SolveOutcome(status, K, backend, trace, reason,
                            {"compile_s": compile_s, "solve_s": solve_s})
     outcome.extra["search"] = tried
+    if winner:
+        outcome.extra["winner"] = winner
     return outcome

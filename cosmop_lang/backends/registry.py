@@ -21,7 +21,7 @@ def default_backend() -> str:
     try:
         if get_backend(DEFAULT_BACKEND).is_installed():
             return DEFAULT_BACKEND
-    except Exception:  # noqa: BLE001 - a broken yices must not break the default
+    except Exception:  # noqa: BLE001, S110 - a broken yices must not break the default
         pass
     return FALLBACK_BACKEND
 

@@ -98,7 +98,9 @@ def print_text(outcome: SolveOutcome, plan: list[dict[str, Any]] | None) -> None
         tried = ", ".join(f"{r['bound']}:{r['status']}" for r in outcome.extra["search"])
         print(f"bound search: {tried}")
     if outcome.status == "sat":
-        print(f"sat within bound {outcome.bound} ({outcome.backend})")
+        winner = outcome.extra.get("winner")
+        answered = f"{outcome.backend}, answered by {winner}" if winner else outcome.backend
+        print(f"sat within bound {outcome.bound} ({answered})")
         if plan is not None:
             from ..model.plan import plan_text
 
