@@ -281,6 +281,9 @@ def solve(
         import time
 
         k = _parse_bound(bound)
+        from . import compiler  # noqa: F401 - imported first: `parse_s` times the loading only
+        from .scene import load  # noqa: F401
+
         start = time.perf_counter()
         program = _load(spec, scene, const)
         load_s = time.perf_counter() - start
