@@ -51,6 +51,11 @@ def templates_of(builder: TermBuilder) -> Templates:
     return found
 
 
+#: a template: its macro name, its parameters (variable, index, offset from the step) in order,
+#: or the constant its body is (then no macro)
+_Made = tuple[str, tuple[tuple[str, tuple[str, ...], int], ...], "Term | None"]
+
+
 class Templates:
     """The templates of one problem, defined once in the builder's preamble."""
 
@@ -61,12 +66,10 @@ class Templates:
         self._window: Lowering | None = None
         self._local: dict[int, bool] = {}
         self._applied: dict[tuple[int, int], Term] = {}
-        self._made: dict[int, tuple[str, tuple[tuple[str, tuple[str, ...], int], ...],
-                                    Term | None]] = {}
+        #: per tuple of formulas (by id): the template that holds their conjunction
+        self._made: dict[tuple[int, ...], _Made] = {}
+        #: per (parameter list, step): the symbols a template is applied to
         self._args: dict[tuple, tuple[str, ...]] = {}
-        self._made_all: dict[tuple[int, ...], tuple[str, tuple[tuple[str, tuple[str, ...], int],
-                                                               ...], Term | None]] = {}
-        self._defined = 0
 
     def is_local(self, formula: Node) -> bool:
         """`is_step_local`, remembered per formula (the bound scan asks once per bound)."""
@@ -86,23 +89,21 @@ class Templates:
     def apply_all(self, lowering: Lowering, formulas: list[Node], k: int) -> Term:
         """The conjunction of the formulas at step k, as one application of one template that
         holds them all (a transition relation: one call per step instead of one per formula)."""
+        return self._call(self._template(lowering, formulas), k)
+
+    def _apply(self, lowering: Lowering, formula: Node, k: int) -> Term:
+        return self._call(self._template(lowering, [formula]), k)
+
+    def _template(self, lowering: Lowering, formulas: list[Node]) -> _Made:
         key = tuple(id(f) for f in formulas)
-        made = self._made_all.get(key)
+        made = self._made.get(key)
         if made is None:
             window = self.window(lowering)
             body = self.window_builder.and_([window.at(f)[0] for f in formulas])
-            made = self._made_all[key] = self._define_body(lowering, body)
-        return self._call(made, k)
+            made = self._made[key] = self._define(lowering, body)
+        return made
 
-    def _apply(self, lowering: Lowering, formula: Node, k: int) -> Term:
-        made = self._made.get(id(formula))
-        if made is None:
-            made = self._define(lowering, formula)
-            self._made[id(formula)] = made
-        return self._call(made, k)
-
-    def _call(self, made: tuple[str, tuple[tuple[str, tuple[str, ...], int], ...], Term | None],
-              k: int) -> Term:
+    def _call(self, made: _Made, k: int) -> Term:
         name, params, constant = made
         if constant is not None:
             return constant
@@ -124,12 +125,8 @@ class Templates:
             self._window = Lowering(lowering.table, lowering.types, 1, self.window_builder)
         return self._window
 
-    def _define(self, lowering: Lowering, formula: Node
-                ) -> tuple[str, tuple[tuple[str, tuple[str, ...], int], ...], Term | None]:
-        return self._define_body(lowering, self.window(lowering).at(formula)[0])
-
-    def _define_body(self, lowering: Lowering, body: Term
-                     ) -> tuple[str, tuple[tuple[str, tuple[str, ...], int], ...], Term | None]:
+    def _define(self, lowering: Lowering, body: Term) -> _Made:
+        """A `define-fun` for `body` (a term on the window), or the constant it is."""
         if body.op in ("true", "false"):
             return "", (), self.builder.const(body.op == "true")
         symbols = _symbols(body)
@@ -143,8 +140,7 @@ class Templates:
             rename[sym] = pname
             params.append((var, index, int(instant)))
             decls.append(f"({pname} {sort})")
-        name = f"_step{self._defined}"
-        self._defined += 1
+        name = f"_step{len(self._made)}"  # (the templates made before this one)
         printer = SmtPrinter(rename=rename, inline_all=True)
         text = printer.text(body)
         self.builder.preamble.append(f"(define-fun {name} ({' '.join(decls)}) Bool {text})\n")
