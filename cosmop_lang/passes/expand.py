@@ -20,6 +20,7 @@ from ..check.symbols import SymbolTable, VarInfo, resolve_set, suggest
 from ..errors import InputError, NameError_, TypeError_, UsageError
 from ..ir import program as P
 from ..ir.nodes import BINARY_TEMPORAL, UNARY_TEMPORAL, Interner, Node, walk_postorder
+from ..scene.model import Scene
 from ..source import Span
 from ..syntax.numbers import MAX_DIGITS, too_large
 
@@ -56,10 +57,6 @@ def _record_fields(kind: type) -> tuple[str, ...]:
     return found
 
 
-def _is_scene(obj: Any) -> bool:
-    from ..scene.model import Scene
-
-    return isinstance(obj, Scene)
 _FLIP = {"<": ">", "<=": ">=", ">": "<", ">=": "<=", "==": "==", "!=": "!="}
 
 
@@ -309,7 +306,7 @@ class Expander:
                 raise NameError_(f"`{path}` has fields {', '.join(names)}; not `{fname}`", span)
             return self.num(obj[names.index(fname)], span)
         full = f"{path}.{fname}"
-        is_scene = type(obj).__name__ == "Scene" and _is_scene(obj)
+        is_scene = isinstance(obj, Scene)
         if is_scene and fname in ("obstacles", "doors", "objects"):
             raise TypeError_(f"`{full}` is a set; quantify over it (`forall x in {full}: ...`)", span)
         fields = _record_fields(type(obj))
