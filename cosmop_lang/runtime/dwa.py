@@ -186,7 +186,8 @@ class GoToController:
         if not ok.any():
             return brake_command(s, lim)
         v1, w1 = v1[ok], w1[ok]
-        score = self._score(s, per, dist, v1, w1, min(d_static, d_moving - 2 * per.V * lim.cycle))
+        nearest = min(d_static, d_moving - standstill_margin(per.V, lim.cycle))
+        score = self._score(s, per, dist, v1, w1, nearest)
         i = int(np.argmax(score))
         return Command(float(v1[i]), float(w1[i]))
 
@@ -271,7 +272,8 @@ class GoToController:
             # near a person the robot must keep more than contact_margin: closer than V(2 eps)
             # it could not set off again until they move (see `arc_envelope`), so count the
             # people's clearance minus that
-            people = self._people_clearance(per, xs, ys, th, tau) - 2 * per.V * lim.cycle
+            people = (self._people_clearance(per, xs, ys, th, tau)
+                      - standstill_margin(per.V, lim.cycle))
             clear, away = np.minimum(clear, people), np.minimum(away, people)
         near = min(1.0, dist / 300.0)  # at the waypoint itself, closeness is wanted
         w_clearance, w_leg = cfg.w_clearance, cfg.w_leg
@@ -337,6 +339,12 @@ class GoToController:
         ax = np.maximum(np.abs(c * dx + s * dy) - self.half, 0.0)
         ay = np.maximum(np.abs(c * dy - s * dx) - self.half, 0.0)
         return (np.sqrt(ax * ax + ay * ay) - per.radii).min(axis=(1, 2))
+
+
+def standstill_margin(V: float, cycle: float) -> float:
+    """2 V eps: a robot stopped closer than this to a person could not set off again until
+    they move (see `arc_envelope`), so the DWA counts people's clearance minus it."""
+    return 2.0 * V * cycle
 
 
 def _wrap_arr(a: np.ndarray) -> np.ndarray:

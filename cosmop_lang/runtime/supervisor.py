@@ -20,7 +20,7 @@ import numpy as np
 
 from ..errors import PlanError
 from .approach import ChainedController, Controller, goto_controller
-from .dwa import DWAConfig, GoToController
+from .dwa import DWAConfig, GoToController, standstill_margin
 from .feasibility import flush_legs
 from .geometry import rects_array, square_discs_distance, square_rects_distance
 from .gripper import approach_offset, leave, pick_up
@@ -223,9 +223,8 @@ class Supervisor:
             step.pose[0], step.pose[1], math.radians(step.pose[2]), w.half, c.pos, c.radius
         )
         speeds = np.hypot(*c.velocities().T) if len(c.names) else np.zeros(0)
-        # how far beyond a person's disc the Go To controller keeps its footprint: within
-        # 2 V eps it could not set off again until they move (dwa.py), plus its contact margin
-        keep = 2.0 * c.max_speed * w.limits.cycle + self.dwa.contact_margin
+        # how far beyond a person's disc the Go To controller keeps its footprint
+        keep = standstill_margin(c.max_speed, w.limits.cycle) + self.dwa.contact_margin
         out = []
         for j, name in enumerate(c.names):
             on_waypoint = bool(near_goal[j] <= w.half)
