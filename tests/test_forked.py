@@ -77,16 +77,22 @@ def test_several_adds_and_checks_answer_as_in_process(backend: str, no_leftovers
             session.values([("x", "Int")])
 
 
+def _hard_check_then_sigint(session: Session) -> threading.Timer:
+    """Add a problem that takes cvc5 minutes, and send SIGINT to the main thread in 0.5 s."""
+    hard = pigeonhole(10)
+    session.add(hard.declarations, hard.body)
+    main = threading.main_thread().ident
+    assert main is not None
+    timer = threading.Timer(0.5, signal.pthread_kill, (main, signal.SIGINT))
+    timer.start()
+    return timer
+
+
 @pytest.mark.parametrize("backend", FORKED)
 def test_ctrl_c_ends_a_check_at_once_and_the_session_goes_on(backend: str,
                                                              no_leftovers) -> None:
     with get_backend(backend).open("QF_LIA") as session:
-        hard = pigeonhole(10)  # minutes for cvc5
-        session.add(hard.declarations, hard.body)
-        main = threading.main_thread().ident
-        assert main is not None
-        timer = threading.Timer(0.5, signal.pthread_kill, (main, signal.SIGINT))
-        timer.start()
+        timer = _hard_check_then_sigint(session)
         started = time.monotonic()
         with pytest.raises(KeyboardInterrupt):
             session.check((), timeout=120)
@@ -104,12 +110,7 @@ def test_ctrl_c_reaches_a_check_on_the_pipeline_thread(backend: str, no_leftover
     `procs.kill_all` ends the child; the check on the other thread answers unknown."""
     answers: list[CheckResult] = []
     with get_backend(backend).open("QF_LIA") as session:
-        hard = pigeonhole(10)
-        session.add(hard.declarations, hard.body)
-        main = threading.main_thread().ident
-        assert main is not None
-        timer = threading.Timer(0.5, signal.pthread_kill, (main, signal.SIGINT))
-        timer.start()
+        timer = _hard_check_then_sigint(session)
         started = time.monotonic()
         with pytest.raises(KeyboardInterrupt):
             run_deep(lambda: answers.append(session.check()))

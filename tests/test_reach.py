@@ -99,13 +99,20 @@ def test_the_invariants_change_no_answer(seed: int, bound: int) -> None:
     solve(program, bound, "yices", timeout=20.0)  # a sat model is certified inside solve
 
 
-def test_the_boxes_are_tight_on_a_counter() -> None:
+def _counter(up: str, K: int):
+    """(program, compiled, boxes) of a counter c from 0 whose primitives are Up := `up` and
+    Stay := next(c) == c, at bound K."""
     program = load_program("var c: int\ninit c == 0\n"
-                           "primitive Up := next(c) == c + 1\n"
+                           f"primitive Up := {up}\n"
                            "primitive Stay := next(c) == c\nspec true\n")
-    compiled = compile_problem(program, 3, invariants=False)
-    reach = reachable(program, compiled.lowering, 3)
+    compiled = compile_problem(program, K, invariants=False)
+    reach = reachable(program, compiled.lowering, K)
     assert reach is not None
+    return program, compiled, reach
+
+
+def test_the_boxes_are_tight_on_a_counter() -> None:
+    _, _, reach = _counter("next(c) == c + 1", 3)
     c = reach.names.index("c")
     assert [sorted(box[c] for box in reach.at(k)) for k in range(4)] == [
         [(0, 0)], [(0, 0), (1, 1)], [(0, 0), (1, 1), (2, 2)], [(0, 0), (1, 1), (2, 2), (3, 3)]]
@@ -139,12 +146,8 @@ def test_a_program_without_steps_has_no_boxes(bound: int) -> None:
 
 def test_instants_from_the_fixpoint_on_share_one_macro() -> None:
     # c counts up to 2 or stays: from instant 2 on the states are {0, 1, 2} at every instant
-    program = load_program("var c: int\ninit c == 0\n"
-                           "primitive Up := c < 2 & next(c) == c + 1\n"
-                           "primitive Stay := next(c) == c\nspec true\n")
-    compiled = compile_problem(program, 6, invariants=False)
-    reach = reachable(program, compiled.lowering, 6)
-    assert reach is not None and reach.complete
+    program, compiled, reach = _counter("c < 2 & next(c) == c + 1", 6)
+    assert reach.complete
     texts = invariant_texts(reach, 6)
     fixed = [k for k, t in enumerate(texts) if t.startswith("(_invfix ")]
     assert fixed == [2, 3, 4, 5, 6]

@@ -593,10 +593,7 @@ def _read_frame(fd: int) -> bytes | None:
     header = _read_exactly(fd, _HEADER.size)
     if header is None:
         return None
-    body = _read_exactly(fd, _HEADER.unpack(header)[0])
-    if body is None:
-        return None
-    return body
+    return _read_exactly(fd, _HEADER.unpack(header)[0])
 
 
 def _read_exactly(fd: int, size: int) -> bytes | None:
