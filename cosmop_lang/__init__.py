@@ -1,11 +1,32 @@
 """cosmop-lang: a compiler for CLTLB(D) task specifications for mobile robots (CoSMoP).
 
-The pipeline: text -> parse tree -> IR -> checks/expansion -> temporal lowering -> SMT backend
--> model -> trace/plan -> certification. Everything the `cosmopc` CLI does is reachable here:
+    import cosmop_lang as cl
+    r = cl.solve("task.cltl", scene="scene.toml", bound=24)   # or text="...", bound="auto"
+    r.status, r.bound, r.trace, r.plan, r.to_json()
+    prog = cl.load("task.cltl", scene="scene.toml"); prog.solve(bound=30)
+    cl.compile(text="var p: bool\\nbound 3\\nspec F p")        # SMT-LIB2 text
+    cl.check("task.cltl")                                     # a list of diagnostics
 
-    program = load_program(Path("task.cltl"), scene)   # parse, check, expand
-    compiled = compile_problem(program, bound=10)      # lower to SMT-LIB (compiled.problem)
-    outcome = solve(program, bound=10, backend="z3")   # solve and certify
+The pipeline: text -> parse tree -> AST -> symbols/types -> expansion -> temporal lowering ->
+SMT encoding -> backend -> model -> trace/plan -> certification (docs/api.md).
+
+Layers, from the bottom (each part imports only the parts of the layers below it; checked by
+benchmarks/import_graph.py):
+  base: source, errors, exitcodes, deep, procs, resources, outputs
+  ir: ir
+  front: syntax, scene, examples
+  names: check
+  expand: passes
+  lower: temporal, smt
+  solvers: backends
+  models: model
+  checking: certify
+  solving: pipeline
+  rendering: report
+  execution: runtime
+  commands: run, compiler, api
+  package: __init__
+  interface: cli
 """
 
 from typing import Any
@@ -13,16 +34,14 @@ from typing import Any
 __version__ = "0.1.0"
 
 _EXPORTS = {
-    "CompiledProblem": "compiler", "Program": "compiler", "SolveOutcome": "compiler",
-    "certify": "compiler", "compile_problem": "compiler", "load_program": "compiler",
-    "solve": "compiler", "CosmopError": "errors", "Trace": "model.trace",
-    "parse_module": "syntax.build",
+    "solve": "api", "load": "api", "compile": "api", "check": "api", "Diagnostic": "api",
+    "Loaded": "api", "SolveResult": "pipeline.request", "SolveRequest": "pipeline.request",
+    "Explanation": "pipeline.request", "CosmopError": "errors", "Trace": "model.trace",
+    "Program": "ir.constraints", "load_program": "compiler", "compile_problem": "compiler",
+    "certify": "compiler", "CompiledProblem": "compiler",
 }
 
-__all__ = [
-    "CompiledProblem", "CosmopError", "Program", "SolveOutcome", "Trace", "__version__", "certify",
-    "compile_problem", "load_program", "parse_module", "solve",
-]
+__all__ = sorted([*_EXPORTS, "__version__"])
 
 
 def __getattr__(name: str) -> Any:
@@ -33,3 +52,7 @@ def __getattr__(name: str) -> Any:
     import importlib
 
     return getattr(importlib.import_module(f".{module}", __name__), name)
+
+
+def __dir__() -> list[str]:
+    return __all__

@@ -47,7 +47,6 @@ import json
 from collections.abc import Callable
 from enum import Enum
 from pathlib import Path
-from typing import ClassVar
 
 import typer
 
@@ -76,11 +75,9 @@ class Outcome:
     5 `run` did not complete or recorded a safety violation.
     """
 
-    STATUS: ClassVar[dict[str, int]] = {"sat": exitcodes.SUCCESS, "unsat": exitcodes.UNSAT, "unknown": exitcodes.UNKNOWN}
-
     @staticmethod
     def for_status(status: str) -> int:
-        return Outcome.STATUS.get(status, exitcodes.INTERNAL)
+        return exitcodes.for_status(status)
 
     @staticmethod
     def for_error(err: BaseException) -> int:
@@ -96,16 +93,17 @@ def _err(text: str) -> None:
     sys.stderr.flush()
 
 
-def guarded(fn: Callable[[], int]) -> None:
-    """Run a command body; render errors; exit with the policy's code."""
+def guarded(fn: Callable[[], int], json_errors: bool = False) -> None:
+    """Run a command body; render errors (with `json_errors`, also as a JSON document on
+    stdout); exit with the policy's code."""
     from .syntax.numbers import long_int_text
 
     with long_int_text():
-        code = _run_and_render(fn)
+        code = _run_and_render(fn, json_errors)
     raise typer.Exit(code)
 
 
-def _run_and_render(fn: Callable[[], int]) -> int:
+def _run_and_render(fn: Callable[[], int], json_errors: bool = False) -> int:
     """The body's exit code, or that of what it raised, rendered on stderr."""
     from .deep import run_deep
 
@@ -123,7 +121,9 @@ def _run_and_render(fn: Callable[[], int]) -> int:
             signal.signal(signal.SIGTERM, previous)
             signal.signal(signal.SIGINT, previous_int)
     except CosmopError as e:
-        _err(str(e))
+        _err(cli_words(str(e)))
+        if json_errors:
+            _print_json_error(e)
         return Outcome.for_error(e)
     except BrokenPipeError:
         # the reader of stdout went away (`| head`): stop quietly
@@ -155,24 +155,74 @@ def _run_and_render(fn: Callable[[], int]) -> int:
         return exitcodes.INTERNAL
 
 
+#: library words for the caller's settings -> the flags that set them (the CLI's own words)
+_FLAG_WORDS = (
+    (r"\(`bound=K`\)", "with --bound K"),
+    (r"`max_terms=N`", "--max-terms N"),
+    (r"`scene=FILE`", "--scene FILE"),
+    (r"cannot override the constant `([^`]*)`: ", r"--const \1: "),
+    (r"min_bound and max_bound apply to bound='auto' only",
+     "--min-bound and --max-bound apply to --bound auto only"),
+    (r"the search's first bound (\d+) is above its last (\d+)",
+     r"--min-bound \1 is above --max-bound \2"),
+    (r"^error: the timeout must be", "error: --timeout must be"),
+)
+
+
+def cli_words(text: str) -> str:
+    """A library message as the CLI says it: the flags named instead of the API's settings."""
+    import re
+
+    for pattern, flag in _FLAG_WORDS:
+        text = re.sub(pattern, flag, text, flags=re.M)
+    return text
+
+
+def _print_json_error(e: CosmopError) -> None:
+    """The error as the JSON document of a command run with `--format json`, on stdout."""
+    data = {"status": "error", "exit_code": e.exit_code, "errors": [e.to_json()]}
+    try:
+        print(json.dumps(data, indent=1))
+    except BrokenPipeError:
+        pass
+
+
+def _version(value: bool) -> None:
+    if value:
+        from . import __version__
+
+        print(f"cosmopc {__version__}")
+        raise typer.Exit(exitcodes.SUCCESS)
+
+
+@app.callback()
+def _main_options(
+    version: bool = typer.Option(False, "--version", callback=_version, is_eager=True,
+                                 help="print the version and exit"),
+) -> None:
+    """cosmopc: compile CLTLB(D) task specifications to bounded SMT problems and plans."""
+
+
 # ---- shared options ----
 class Format(str, Enum):
     text = "text"
     json = "json"
 
 
-def _load(spec: Path, scene: Path | None, consts: list[str] | None = None):
+def _spec_source(spec: Path):
+    """The spec file, or standard input for `-`."""
+    from .source import Source
+
+    if str(spec) == "-":
+        return Source("<stdin>", sys.stdin.read())
+    return Source.from_file(spec)
+
+
+def _const_values(consts: list[str] | None) -> dict[str, Any]:
     from fractions import Fraction
 
-    from .compiler import load_program
-    from .source import Source
     from .syntax.numbers import NumberTooLarge, parse_exact
 
-    scene_obj = None
-    if scene is not None:
-        from .scene.load import load_scene
-
-        scene_obj = load_scene(scene)
     values: dict[str, Fraction] = {}
     for item in consts or []:
         name, sep, text = item.partition("=")
@@ -184,7 +234,23 @@ def _load(spec: Path, scene: Path | None, consts: list[str] | None = None):
             raise UsageError(f"--const {name.strip()}: {e}") from None
         except ValueError:
             raise UsageError(f"--const takes NAME=NUMBER, not {item!r}") from None
-    return load_program(Source.from_file(spec), scene_obj, values)
+    return values
+
+
+def _load(spec: Path, scene: Path | None, consts: list[str] | None = None):
+    """The loaded program (`api.Loaded`) of the command's spec, scene and `--const`s."""
+    from .api import load
+
+    source = _spec_source(spec)
+    scene_obj = None
+    if scene is not None:
+        from .scene.load import load_scene
+
+        scene_obj = load_scene(scene)
+    loaded = load(source, scene=scene_obj, consts=_const_values(consts))
+    if scene is not None and not loaded.program.table.scenes:
+        _err(f"warning: --scene {scene} is ignored: {spec} declares no scene")
+    return loaded
 
 
 def _parse_bound(text: str | None) -> int | None | str:
@@ -198,24 +264,61 @@ def _parse_bound(text: str | None) -> int | None | str:
         raise UsageError(f"--bound takes a whole number or `auto`, not {text!r}") from None
 
 
-SpecArg = typer.Argument(..., help="the .cltl specification", show_default=False,
-                         metavar="SPEC")
+def _check_timeout(timeout: float | None) -> None:
+    if timeout is not None and not timeout > 0:
+        raise UsageError(f"--timeout must be a positive number of seconds, not {timeout}")
+
+
+def _backend_help() -> str:
+    from .backends.registry import DEFAULT_BACKEND
+
+    return (f"solver backend: yices, z3, cvc5, pysmt:z3|cvc5|yices, smtlib:CMD, portfolio[:A,B]"
+            f" [default: {DEFAULT_BACKEND}, else z3]")
+
+
+SpecArg = typer.Argument(..., help="the .cltl specification (`-`: read it from stdin)",
+                         show_default=False, metavar="SPEC")
 SceneOpt = typer.Option(None, "--scene", help="scene file (TOML or JSON) the spec takes")
 ConstOpt = typer.Option(None, "--const", help="override a constant: NAME=NUMBER (repeatable)")
 MaxTermsOpt = typer.Option(None, "--max-terms", min=1,
                            help="fail early (exit 3) past this many SMT terms [20,000,000]")
-BoundOpt = typer.Option(None, "--bound", "-k", help="bound K (instants 0..K), or `auto`")
+BoundOpt = typer.Option(None, "--bound", "-k",
+                        help="bound K (instants 0..K), or `auto` for the smallest with a trace")
+BackendOpt = typer.Option(None, "--backend", "-b", help=_backend_help())
+TimeoutOpt = typer.Option(None, "--timeout", help="seconds for the solver (all of a search)")
+MinBoundOpt = typer.Option(None, "--min-bound", help="with --bound auto: first K tried [0]")
+MaxBoundOpt = typer.Option(None, "--max-bound", help="with --bound auto: last K tried [100]")
+FormatOpt = typer.Option(Format.text, "--format", "-f", help="text or json")
+
+
+def _request(bound: str | None, min_bound: int | None, max_bound: int | None,
+             backend: str | None, timeout: float | None, max_terms: int | None,
+             explain: bool = False):
+    """The solve request of the shared solve options (checked before anything is solved)."""
+    from .api import request_for
+    from .pipeline.encoding import MAX_TERMS
+
+    _check_timeout(timeout)
+    k = _parse_bound(bound)
+    if k == "auto" and min_bound is not None and max_bound is not None and min_bound > max_bound:
+        raise UsageError(f"--min-bound {min_bound} is above --max-bound {max_bound}")
+    if k != "auto" and (min_bound is not None or max_bound is not None):
+        _err("warning: --min-bound and --max-bound apply to --bound auto only: ignored")
+        min_bound = max_bound = None
+    return request_for(k, min_bound=min_bound, max_bound=max_bound, backend=backend,
+                       timeout=timeout, explain=explain,
+                       max_terms=MAX_TERMS if max_terms is None else max_terms)
 
 
 @app.command()
 def check(spec: Path = SpecArg, scene: Path | None = SceneOpt,
           const: list[str] | None = ConstOpt) -> None:
-    """Parse and type-check a specification."""
+    """Parse and type-check a specification (exit 0 if it is fine, 2 if not)."""
 
     def body() -> int:
-        program = _load(spec, scene, const)
-        n = len(program.constraints)
-        print(f"{spec}: ok ({len(program.table.vars)} variables, {n} constraints)")
+        program = _load(spec, scene, const).program
+        n, v = len(program.constraints), len(program.table.vars)
+        print(f"{spec}: ok ({v} variable{'s' * (v != 1)}, {n} constraint{'s' * (n != 1)})")
         return exitcodes.SUCCESS
 
     guarded(body)
@@ -224,7 +327,8 @@ def check(spec: Path = SpecArg, scene: Path | None = SceneOpt,
 @app.command()
 def compile(
     spec: Path = SpecArg,
-    bound: str | None = BoundOpt,
+    bound: str | None = typer.Option(None, "--bound", "-k",
+                                     help="bound K (instants 0..K) [the spec's bound]"),
     output: Path | None = typer.Option(None, "--output", "-o", help="write SMT-LIB2 here"),
     scene: Path | None = SceneOpt,
     const: list[str] | None = ConstOpt,
@@ -233,23 +337,23 @@ def compile(
     """Compile to SMT-LIB2 (set-logic, declarations, assertions, check-sat, get-model)."""
 
     def body() -> int:
-        from .compiler import compile_problem
+        from .api import compile as compile_spec
+        from .pipeline.encoding import MAX_TERMS
 
         k = _parse_bound(bound)
         if k == "auto":
-            raise UsageError("compile needs a number for --bound, not `auto`")
-        program = _load(spec, scene, const)
-        from .compiler import MAX_TERMS
-
-        compiled = compile_problem(program, k, max_terms=max_terms or MAX_TERMS)  # type: ignore[arg-type]
-        text = compiled.problem.script()
+            raise UsageError("compile needs a number for --bound, not `auto`: a search compiles "
+                             "one problem per bound it tries (find K with `solve --bound auto`, "
+                             "then compile that K)")
+        loaded = _load(spec, scene, const)
+        text = compile_spec(loaded, bound=k,
+                            max_terms=MAX_TERMS if max_terms is None else max_terms)
         if output is None:
             sys.stdout.write(text)
         else:
-            try:
-                output.write_text(text, encoding="utf-8")
-            except OSError as e:
-                raise UsageError(f"cannot write {output}: {e.strerror or e}") from None
+            from .outputs import write_text_atomic
+
+            write_text_atomic(output, text)
         return exitcodes.SUCCESS
 
     guarded(body)
@@ -259,45 +363,85 @@ def compile(
 def solve(
     spec: Path = SpecArg,
     bound: str | None = BoundOpt,
-    backend: str | None = typer.Option(None, "--backend", "-b", help="solver backend"),
-    timeout: float | None = typer.Option(None, "--timeout", help="seconds per solver call"),
-    fmt: Format = typer.Option(Format.text, "--format", "-f", help="text or json"),
+    backend: str | None = BackendOpt,
+    timeout: float | None = TimeoutOpt,
+    fmt: Format = FormatOpt,
     scene: Path | None = SceneOpt,
-    min_bound: int = typer.Option(0, "--min-bound", help="with --bound auto: first K tried"),
-    max_bound: int = typer.Option(100, "--max-bound", help="with --bound auto: last K tried"),
+    min_bound: int | None = MinBoundOpt,
+    max_bound: int | None = MaxBoundOpt,
     plan_out: Path | None = typer.Option(None, "--plan-out", help="save the plan as JSON"),
     explain: bool = typer.Option(False, "--explain", help="on unsat, show conflicting pieces"),
-    plot: Path | None = typer.Option(None, "--plot", help="draw the plan (.png or .svg)"),
+    plan_plot: Path | None = typer.Option(None, "--plan-plot", "--plot",
+                                          help="draw the plan (.png or .svg)"),
     const: list[str] | None = ConstOpt,
     max_terms: int | None = MaxTermsOpt,
 ) -> None:
-    """Solve within bound K and print the certified trace (and plan, with primitives)."""
+    """Solve within bound K and print the certified trace (and plan, with primitives).
+    Exit 0 sat, 1 unsat, 3 unknown or timeout."""
 
     def body() -> int:
-        from .report.solve_output import run_solve
+        from .api import solve as solve_spec
 
-        if timeout is not None and not timeout > 0:
-            raise UsageError(f"--timeout must be a positive number of seconds, not {timeout}")
-        import time
-
-        k = _parse_bound(bound)
-        from . import compiler  # noqa: F401 - imported first: `parse_s` times the loading only
+        request = _request(bound, min_bound, max_bound, backend, timeout, max_terms, explain)
+        from . import api  # noqa: F401 - imported first: `parse_s` times the loading only
+        from .pipeline import solve as _solve  # noqa: F401
         from .scene import load  # noqa: F401
 
-        start = time.perf_counter()
-        program = _load(spec, scene, const)
-        load_s = time.perf_counter() - start
-        return run_solve(
-            program, k, backend=backend, timeout=timeout, fmt=fmt.value, min_bound=min_bound,
-            max_bound=max_bound, plan_out=plan_out, explain=explain, plot=plot,
-            max_terms=max_terms, load_s=load_s,
-        )
+        loaded = _load(spec, scene, const)
+        program = loaded.program
+        if (plan_out is not None or plan_plot is not None) and not program.table.primitives:
+            flag = "--plan-out" if plan_out is not None else "--plan-plot"
+            raise UsageError(f"{flag} needs a plan, and {spec} has no primitives")
+        if plan_plot is not None and program.scene is None:
+            raise UsageError(f"--plan-plot needs a scene, and {spec} declares none")
+        result = _solve_loaded(loaded, request)
+        _print_result(result, fmt)
+        if result.explanation is not None:
+            _err(_explanation_for_cli(result))
+        if result.plan is not None and plan_out is not None:
+            from .model.planfile import plan_document, write_plan
 
-    guarded(body)
+            write_plan(plan_out, plan_document(program, result.states, result.plan))
+        if result.plan is not None and plan_plot is not None:
+            from .report.plot import plot_plan
+
+            plot_plan(program.scene, result.plan, plan_plot)
+        return result.exit_code
+
+    guarded(body, json_errors=fmt is Format.json)
+
+
+def _solve_loaded(loaded, request):
+    """`pipeline.solve` of a loaded program, with its loading time as `parse_s`."""
+    from .pipeline.solve import solve as solve_request
+
+    result = solve_request(loaded.program, request)
+    result.timings = {"parse_s": loaded.load_s, **result.timings}
+    return result
+
+
+def _print_result(result, fmt: Format) -> None:
+    if fmt is Format.json:
+        from .model.trace import dumps
+
+        print(dumps(result.to_json(), indent=1))
+    else:
+        from .report.solve_output import result_text
+
+        print(result_text(result))
+
+
+def _explanation_for_cli(result) -> str:
+    from .report.solve_output import explanation_text
+
+    text = explanation_text(result.explanation)
+    if result.explanation.sat_at is not None:
+        text += f"\n  hint: --bound {result.explanation.sat_at}, or --bound auto"
+    return text
 
 
 @app.command()
-def backends(fmt: Format = typer.Option(Format.text, "--format", "-f")) -> None:
+def backends(fmt: Format = FormatOpt) -> None:
     """List the solver backends: installed, working, version, logics."""
 
     def body() -> int:
@@ -313,7 +457,7 @@ def backends(fmt: Format = typer.Option(Format.text, "--format", "-f")) -> None:
                       f"{','.join(r.get('logics', []))}")
         return exitcodes.SUCCESS
 
-    guarded(body)
+    guarded(body, json_errors=fmt is Format.json)
 
 
 @app.command()
@@ -323,39 +467,39 @@ def plot(
     plan: Path | None = typer.Option(None, "--plan", help="a plan saved by solve --plan-out"),
     output: Path = typer.Option(..., "--output", "-o", help="picture to write (.png or .svg)"),
     bound: str | None = BoundOpt,
-    backend: str | None = typer.Option(None, "--backend", "-b"),
+    backend: str | None = BackendOpt,
+    timeout: float | None = TimeoutOpt,
+    min_bound: int | None = MinBoundOpt,
+    max_bound: int | None = MaxBoundOpt,
+    const: list[str] | None = ConstOpt,
+    max_terms: int | None = MaxTermsOpt,
 ) -> None:
-    """Draw the scene and a plan (from --plan, or solved now)."""
+    """Draw the scene and a plan (from --plan, or solved now). Exit 0 drawn, 1 unsat, 3
+    unknown."""
 
     def body() -> int:
-        from .model.plan import read_plan_steps
         from .report.plot import plot_plan
 
-        program = _load(spec, scene)
-        scene_obj = next(s for _, s in program.table.scenes.values() if s is not None) \
-            if program.table.scenes else None
+        request = _request(bound, min_bound, max_bound, backend, timeout, max_terms)
+        loaded = _load(spec, scene, const)
+        program = loaded.program
+        scene_obj = program.scene
         if scene_obj is None:
             from .scene.load import load_scene
 
             scene_obj = load_scene(scene)
         if plan is not None:
-            steps = read_plan_steps(plan)
+            from .model.planfile import read_plan_document
+
+            steps = read_plan_document(plan)["plan"]
         else:
-            from .backends.registry import default_backend
-            from .compiler import solve as solve_program
-            from .model.plan import extract_plan
-
-            k = _parse_bound(bound)
-            if k == "auto":
-                from .search import smallest_bound
-
-                outcome = smallest_bound(program, backend=backend or default_backend())
-            else:
-                outcome = solve_program(program, k, backend or default_backend())  # type: ignore[arg-type]
-            if outcome.trace is None:
-                print(f"{outcome.status}: no plan to draw within bound {outcome.bound}")
-                return Outcome.for_status(outcome.status)
-            steps = extract_plan(program, outcome.trace) or []
+            if not program.table.primitives:
+                raise UsageError(f"plot draws plans, and {spec} has no primitives")
+            result = _solve_loaded(loaded, request)
+            if result.plan is None:
+                print(f"{result.status}: no plan to draw within bound {result.bound}")
+                return result.exit_code
+            steps = result.plan
         plot_plan(scene_obj, steps, output)
         print(output)
         return exitcodes.SUCCESS
@@ -372,7 +516,8 @@ def bench(
     auto: bool = typer.Option(False, "--auto", help="also time --bound auto per row"),
     quick: bool = typer.Option(False, "--quick", help="the smallest row of each table, 1 run"),
 ) -> None:
-    """Reproduce the paper's benchmark tables (II-V) on the rooms generator."""
+    """Reproduce the paper's benchmark tables (II-V) on the rooms generator. Exit 0 every row
+    sat, 3 a run timed out, 4 a run failed."""
 
     def body() -> int:
         from .report.bench import bench_main
@@ -394,13 +539,15 @@ def run(
     plot: Path | None = typer.Option(None, "--plot", help="draw the run (.png or .svg)"),
     animate: Path | None = typer.Option(None, "--animate", help="write a GIF of the run"),
     limit: list[str] | None = typer.Option(None, "--limit", help="robot limit NAME=VALUE"),
-    bound: str | None = BoundOpt,
-    backend: str | None = typer.Option(None, "--backend", "-b"),
-    timeout: float | None = typer.Option(None, "--timeout", help="seconds per solver call"),
+    bound: str | None = typer.Option(None, "--bound", "-k",
+                                     help="bound K (instants 0..K) [the spec's bound]"),
+    backend: str | None = BackendOpt,
+    timeout: float | None = TimeoutOpt,
     const: list[str] | None = ConstOpt,
     no_replan: bool = typer.Option(False, "--no-replan", help="stop at the first failed step"),
 ) -> None:
-    """Solve (or load) a plan and execute it with the local controllers among people."""
+    """Solve (or load) a plan and execute it with the local controllers among people.
+    Exit 0 completed safely, 1 no plan, 2 bad input, 3 unknown, 5 incomplete or unsafe."""
 
     def body() -> int:
 
@@ -408,17 +555,19 @@ def run(
         from .runtime import parse_limit_args
         from .scene.load import load_scene
 
+        _check_timeout(timeout)
         k = _parse_bound(bound)
         if k == "auto":
             raise UsageError("run takes a number for --bound (or the spec's bound)")
         scene_obj = load_scene(scene)
-        program = _load(spec, scene, const)  # checks the spec and the overrides
-        consts = dict(program.expander.overrides)
+        loaded = _load(spec, scene, const)  # checks the spec and the overrides
+        program = loaded.program
+        consts = dict(program.overrides)
         for name, value in RUN_CONSTS.items():
             if name in program.table.consts and name not in consts:
                 consts[name] = value
         code, summary = run_command(
-            spec, scene_obj, plan_path=plan, consts=consts, bound=k,  # type: ignore[arg-type]
+            loaded.source, scene_obj, plan_path=plan, consts=consts, bound=k,  # type: ignore[arg-type]
             backend=backend, timeout=timeout, humans=humans, seed=seed,
             limits=parse_limit_args(limit or []), log_path=log, plot_path=plot,
             animate_path=animate, replan=not no_replan)

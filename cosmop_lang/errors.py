@@ -8,10 +8,10 @@ exit code (see `cosmop_lang.exitcodes`).
 from __future__ import annotations
 
 from collections.abc import Sequence
-from typing import TYPE_CHECKING
+from typing import Any
 
-if TYPE_CHECKING:
-    from .source import Span
+#: a `source.Span` (this module is below `source`, which raises these errors)
+Span = Any
 
 
 class CosmopError(Exception):
@@ -40,9 +40,28 @@ class CosmopError(Exception):
         self.hint = hint
 
     def __str__(self) -> str:
-        from .source import format_error
-
         return format_error(self)
+
+    @property
+    def file(self) -> str | None:
+        """The file the error is about (its first location's, else the whole file's)."""
+        return self.spans[0].source.name if self.spans else self.path
+
+    @property
+    def line(self) -> int | None:
+        return self.spans[0].line if self.spans else None
+
+    @property
+    def column(self) -> int | None:
+        return self.spans[0].column if self.spans else None
+
+    def to_json(self) -> dict[str, Any]:
+        """`{"file", "line", "column", "message"}` (and `"hint"` when there is one)."""
+        data: dict[str, Any] = {"file": self.file, "line": self.line, "column": self.column,
+                                "message": self.message}
+        if self.hint:
+            data["hint"] = self.hint
+        return data
 
 
 class InputError(CosmopError, ValueError):
@@ -99,3 +118,22 @@ class InternalError(CosmopError):
     """A bug in cosmop-lang."""
 
     exit_code = 4
+
+
+def format_error(err: CosmopError, severity: str = "error") -> str:
+    """Render an error: located (`FILE:LINE:COL: error: ...` + snippet) or whole-file."""
+    lines: list[str] = []
+    if err.spans:
+        first, *rest = err.spans
+        lines.append(f"{first.location()}: {severity}: {err.message}")
+        lines.append(first.snippet())
+        for s in rest:
+            lines.append(f"{s.location()}: note: here")
+            lines.append(s.snippet())
+    elif err.path is not None:
+        lines.append(f"{err.path}: {severity}: {err.message}")
+    else:
+        lines.append(f"{severity}: {err.message}")
+    if err.hint:
+        lines.append(f"  hint: {err.hint}")
+    return "\n".join(lines)

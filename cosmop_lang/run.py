@@ -15,9 +15,11 @@ from fractions import Fraction
 from pathlib import Path
 from typing import Any
 
-from .compiler import Program, load_program
 from .errors import CosmopError
-from .model.plan import extract_plan
+from .ir.constraints import Program
+from .passes.load import load_program, resolve_bound
+from .pipeline.request import SolveRequest
+from .pipeline.solve import solve
 from .scene.model import Obstacle, Robot, Scene
 from .source import Source
 
@@ -28,22 +30,6 @@ from .source import Source
 #: and keeps 5 mm (`DWAConfig.stall_margin`). With 40 mm, plans put waypoints in corners and
 #: against walls where the robot can neither turn nor drive away.
 RUN_CONSTS = {"clearance": Fraction(100)}
-
-
-def numeric_steps(plan: list[dict[str, Any]]) -> list[dict[str, Any]]:
-    """Plan steps with every number a float (the plan JSON may hold exact fractions as text)."""
-    def num(v: Any) -> Any:
-        if isinstance(v, str) and "/" in v:
-            return float(Fraction(v))
-        return v
-
-    out = []
-    for s in plan:
-        step = dict(s)
-        step["pose"] = [float(num(v)) for v in s["pose"]]
-        step["objects"] = {k: {f: num(x) for f, x in o.items()} for k, o in s["objects"].items()}
-        out.append(step)
-    return out
 
 
 #: people slower than this (mm/s) are standing, and the replanner takes them for obstacles
@@ -132,8 +118,6 @@ class CompilerReplanner:
 
     # -- replanning ----------------------------------------------------------------------------
     def __call__(self, state: dict[str, Any], update: dict[str, Any]) -> list[dict[str, Any]] | None:
-        from .search import smallest_bound
-
         low = max(0, len(state.get("remaining", [])) - 2)
         high = max(low, self.bound) + 8
         try:
@@ -153,16 +137,16 @@ class CompilerReplanner:
                 entry["start"] = start.how
                 scene = self.scene_now(state, dict(update, blocking=people), start)
                 program = load_program(self.spec, scene, self.consts)
-                outcome = smallest_bound(program, low, high, backend=self.backend,
-                                         timeout=self.timeout)
+                outcome = solve(program, SolveRequest(search=(low, high), backend=self.backend,
+                                                      timeout=self.timeout))
             except CosmopError as e:
                 entry.update(status="error", message=e.message)
                 return None
             entry.update(status=outcome.status, bound=outcome.bound)
             if outcome.status == "unknown":
                 return None  # a timeout: trying smaller problems would only take longer
-            if outcome.trace is not None:
-                steps = numeric_steps(extract_plan(program, outcome.trace) or [])
+            if outcome.plan is not None:
+                steps = [dict(s) for s in outcome.plan]
                 if start.how == "back":
                     steps.insert(0, {"primitive": "GoTo", "args": [],
                                      "pose": [float(v) for v in start.pose],
@@ -204,9 +188,7 @@ def person_obstacle(name: str, person: dict[str, Any]) -> Obstacle:
 
 def library_constant(program: Program, name: str, default: Fraction) -> Fraction:
     """The value of a declared numeric constant (after --const overrides), else `default`."""
-    if name not in program.table.consts:
-        return default
-    value = program.expander.named_constant(name)
+    value = program.constants.get(name)
     return default if value is None else value
 
 
@@ -231,17 +213,15 @@ def goto_can_leave(scene: Scene, x: Fraction | int, y: Fraction | int, margin: F
                for x0, x1, y0, y1 in goto_boxes(scene, margin))
 
 
-def run_command(spec_path: Path, scene: Scene, *, plan_path: Path | None, consts: dict[str, Fraction],
+def run_command(spec: Source, scene: Scene, *, plan_path: Path | None, consts: dict[str, Fraction],
                 bound: int | None, backend: str | None, timeout: float | None, humans: int,
                 seed: int, limits: dict[str, str], log_path: Path | None,
                 plot_path: Path | None, animate_path: Path | None, replan: bool = True
                 ) -> tuple[int, str]:
     """The whole `run`: returns (exit code, summary text)."""
     from . import exitcodes
-    from .compiler import resolve_bound, solve
     from .runtime import load_plan, run_plan
 
-    spec = Source.from_file(spec_path)
     program: Program = load_program(spec, scene, consts)
     initial = None
     if plan_path is not None:
@@ -251,11 +231,12 @@ def run_command(spec_path: Path, scene: Scene, *, plan_path: Path | None, consts
         K = len(steps)
     else:
         K = resolve_bound(program, bound)
-        outcome = solve(program, K, backend, timeout)
-        if outcome.trace is None:
-            code = exitcodes.UNSAT if outcome.status == "unsat" else exitcodes.UNKNOWN
-            return code, f"{outcome.status}: no plan within bound {K}; nothing to run"
-        steps = numeric_steps(extract_plan(program, outcome.trace) or [])
+        outcome = solve(program, SolveRequest(bound=K, backend=backend, timeout=timeout))
+        if outcome.plan is None:
+            if outcome.status == "sat":
+                return exitcodes.INPUT_ERROR, "the spec has no primitives: no plan to run"
+            return outcome.exit_code, f"{outcome.status}: no plan within bound {K}; nothing to run"
+        steps = list(outcome.plan)
     replanner = CompilerReplanner(spec, scene, consts, K, backend, timeout) if replan else None
     result = run_plan(scene, steps, humans=humans, seed=seed, limits=limits, replan=replanner,
                       initial=initial)

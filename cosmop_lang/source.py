@@ -1,7 +1,7 @@
 """Source texts, spans into them, and rendering of located diagnostics.
 
 A `Span` is a half-open character range of a `Source` with 1-based line and column of its start;
-`format_error` renders `FILE:LINE:COL: error: MESSAGE`, the source line and a caret.
+`Span.location` and `Span.snippet` give `FILE:LINE:COL` and the source line with a caret.
 """
 
 from __future__ import annotations
@@ -10,10 +10,6 @@ import bisect
 import re
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import TYPE_CHECKING
-
-if TYPE_CHECKING:
-    from .errors import CosmopError
 
 _LINE_END = re.compile(r"\r\n?|\n")
 
@@ -115,22 +111,3 @@ def _window(text: str, col: int) -> str:
     """A window of a very long line around a column, so 100 kB lines print readably."""
     lo = max(0, col - 81)
     return text[lo : lo + 160]
-
-
-def format_error(err: CosmopError, severity: str = "error") -> str:
-    """Render an error: located (`FILE:LINE:COL: error: ...` + snippet) or whole-file."""
-    lines: list[str] = []
-    if err.spans:
-        first, *rest = err.spans
-        lines.append(f"{first.location()}: {severity}: {err.message}")
-        lines.append(first.snippet())
-        for s in rest:
-            lines.append(f"{s.location()}: note: here")
-            lines.append(s.snippet())
-    elif err.path is not None:
-        lines.append(f"{err.path}: {severity}: {err.message}")
-    else:
-        lines.append(f"{severity}: {err.message}")
-    if err.hint:
-        lines.append(f"  hint: {err.hint}")
-    return "\n".join(lines)

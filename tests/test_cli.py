@@ -311,13 +311,13 @@ def test_a_model_that_fails_certification_exits_4_and_says_so(counter: Path, mon
 
 
 def test_an_unexpected_exception_exits_4_without_a_traceback(counter: Path, monkeypatch) -> None:
-    from cosmop_lang import compiler
+    from cosmop_lang.pipeline import encoding
 
     def broken(*args, **kwargs):
         raise RuntimeError("boom")
 
     monkeypatch.delenv("COSMOP_DEBUG", raising=False)
-    monkeypatch.setattr(compiler, "compile_problem", broken)
+    monkeypatch.setattr(encoding.Encoding, "problem", broken)
     result = run_cli("solve", counter)
     assert result.exit_code == 4
     assert result.stderr.startswith("internal error: RuntimeError: boom")

@@ -446,7 +446,7 @@ def test_an_unwritable_output_file(tmp_path: Path) -> None:
     path.write_text("var p: bool\nspec p\n", encoding="utf-8")
     result = run_cli("compile", path, "--bound", "1", "-o", tmp_path)
     assert result.exit_code == 2
-    assert result.stderr.startswith(f"error: cannot write {tmp_path}")
+    assert result.stderr.startswith(f"{tmp_path}: error: cannot write: Is a directory")
 
 
 # ---- as a real process: exit code 2, no traceback ----

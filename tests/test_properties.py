@@ -70,9 +70,9 @@ def test_every_sat_trace_passes_certification(spec: Spec, bound: int) -> None:
     assert outcome.status in ("sat", "unsat")
     if outcome.status == "sat":
         assert outcome.trace is not None
-        certify(program, outcome.trace)  # ...and so does this, explicitly
-        assert evaluate_constraints(program, outcome.trace.numeric_values(), bound)
-        trace_shape_matches(program, outcome.trace.to_json(), bound)
+        certify(program, outcome.states)  # ...and so does this, explicitly
+        assert evaluate_constraints(program, outcome.states.numeric_values(), bound)
+        trace_shape_matches(program, outcome.states.to_json(), bound)
 
 
 # ---- (b) brute force over all traces ----
@@ -118,7 +118,7 @@ def test_solver_agrees_with_evaluator_on_a_fixed_trace(case: tuple[Spec, int, di
     assert outcome.status == ("sat" if expected else "unsat")
     if expected:
         assert outcome.trace is not None
-        got = outcome.trace.numeric_values()
+        got = outcome.states.numeric_values()
         assert {k: [Fraction(v) for v in row] for k, row in got.items()} == \
             {k: [Fraction(v) for v in row] for k, row in values.items()}
 

@@ -55,7 +55,7 @@ def _random_program(seed: int) -> str:
 def _escapes(program, K: int) -> bool:
     """Whether some state at instant K satisfying init and steps 0..K-1 lies outside the boxes."""
     compiled = compile_problem(program, K, invariants=False)
-    reach = reachable(program, compiled.lowering, K)
+    reach = reachable(program.constraints, compiled.lowering, K)
     if reach is None:
         return False
     if reach.at(K) is None:
@@ -106,7 +106,7 @@ def _counter(up: str, K: int):
                            f"primitive Up := {up}\n"
                            "primitive Stay := next(c) == c\nspec true\n")
     compiled = compile_problem(program, K, invariants=False)
-    reach = reachable(program, compiled.lowering, K)
+    reach = reachable(program.constraints, compiled.lowering, K)
     assert reach is not None
     return program, compiled, reach
 
@@ -127,7 +127,7 @@ def test_a_bound_too_short_for_the_rooms_goal_is_unsat_by_the_boxes(tmp_path) ->
     # the smallest K is 4n - 3 = 9 for 3 x 3 rooms; at K = 8 no box of instant 8 meets the goal
     # room, so the problem is unsat with the goal and the boxes alone
     compiled = compile_problem(program, 8)
-    reach = reachable(program, compiled.lowering, 8)
+    reach = reachable(program.constraints, compiled.lowering, 8)
     assert reach is not None
     x, y = reach.names.index("x"), reach.names.index("y")
     goal = (8000, 13333)  # the goal region of the task, in x and in y
@@ -141,7 +141,7 @@ def test_a_bound_too_short_for_the_rooms_goal_is_unsat_by_the_boxes(tmp_path) ->
 def test_a_program_without_steps_has_no_boxes(bound: int) -> None:
     program = load_program("var c: int\ninit c == 0\nspec F c > 2\n")
     compiled = compile_problem(program, bound, invariants=False)
-    assert reachable(program, compiled.lowering, bound) is None
+    assert reachable(program.constraints, compiled.lowering, bound) is None
 
 
 def test_instants_from_the_fixpoint_on_share_one_macro() -> None:

@@ -19,7 +19,7 @@ import pytest
 from conftest import run_cli
 
 from cosmop_lang.compiler import load_program, solve
-from cosmop_lang.model.plan import extract_plan, plan_document
+from cosmop_lang.model.planfile import plan_document
 from cosmop_lang.run import RUN_CONSTS, CompilerReplanner, goto_can_leave, person_obstacle
 from cosmop_lang.scene.load import dumps_scene, load_scene
 from cosmop_lang.scene.model import MovingObstacle
@@ -37,9 +37,9 @@ def parked_run(tmp_path_factory):
     program = load_program(EXAMPLE / "task.cltl", scene, dict(RUN_CONSTS))
     outcome = solve(program)
     assert outcome.status == "sat", outcome.reason
-    plan = extract_plan(program, outcome.trace)
+    plan = outcome.plan
     plan_path = folder / "plan.json"
-    plan_path.write_text(json.dumps(plan_document(program, outcome.trace, plan)), encoding="utf-8")
+    plan_path.write_text(json.dumps(plan_document(program, outcome.states, plan)), encoding="utf-8")
     leave = next(i for i, s in enumerate(plan) if s["primitive"] == "Leave")
     spot = tuple(float(Fraction(v)) for v in plan[leave - 1]["pose"][:2])  # the Go To there
     parker = MovingObstacle("parker", spot, speed=500.0, behaviour="parked", heading=270.0)

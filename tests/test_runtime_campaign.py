@@ -23,9 +23,8 @@ import pytest
 
 from cosmop_lang.compiler import load_program, resolve_bound, solve
 from cosmop_lang.examples import write_rooms
-from cosmop_lang.model.plan import extract_plan
 from cosmop_lang.resources import data_dir
-from cosmop_lang.run import RUN_CONSTS, CompilerReplanner, numeric_steps
+from cosmop_lang.run import RUN_CONSTS, CompilerReplanner
 from cosmop_lang.runtime import RunResult, run_plan
 from cosmop_lang.scene.load import load_scene
 from cosmop_lang.scene.model import Scene
@@ -63,7 +62,7 @@ def solved_case(name: str, folder: Path) -> Case:
     bound = resolve_bound(program, None)
     outcome = solve(program, bound)
     assert outcome.status == "sat", outcome.reason
-    steps = tuple(numeric_steps(extract_plan(program, outcome.trace) or []))
+    steps = tuple(outcome.plan or [])
     return Case(name, spec, scene, consts, bound, steps)
 
 

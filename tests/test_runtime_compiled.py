@@ -7,7 +7,7 @@ from fractions import Fraction
 import pytest
 
 from cosmop_lang.compiler import load_program, solve
-from cosmop_lang.model.plan import extract_plan, plan_document
+from cosmop_lang.model.planfile import plan_document
 from cosmop_lang.resources import data_dir
 from cosmop_lang.runtime import parse_plan, retry_replanner, run_plan
 from cosmop_lang.runtime.feasibility import flush_legs
@@ -24,7 +24,7 @@ def compiled(request):
     program = load_program(EXAMPLE / "task.cltl", scene, {"clearance": Fraction(request.param)})
     outcome = solve(program)
     assert outcome.status == "sat", outcome.reason
-    document = plan_document(program, outcome.trace, extract_plan(program, outcome.trace))
+    document = plan_document(program, outcome.states, outcome.plan)
     return scene, parse_plan(document, scene)
 
 

@@ -46,7 +46,7 @@ def trace(spec: str, bound: int) -> list[dict]:
     outcome = solve(load_program(DECLS + text), bound)
     assert outcome.status == "sat", spec
     assert outcome.trace is not None
-    return outcome.trace.to_json()
+    return outcome.states.to_json()
 
 
 def core(formula: str) -> str:
@@ -367,7 +367,7 @@ def test_a_bound_of_0_has_one_state() -> None:
 def test_exact_rationals_survive_the_trace() -> None:
     outcome = solve(load_program(DECLS + "spec 3 * r == 1 & X(r == 2 * prev(r))"), 1)
     assert outcome.trace is not None
-    assert outcome.trace.values[("r", ())] == [Fraction(1, 3), Fraction(2, 3)]
+    assert outcome.states.values[("r", ())] == [Fraction(1, 3), Fraction(2, 3)]
 
 
 def test_a_variable_with_two_indexes_is_a_nested_object() -> None:

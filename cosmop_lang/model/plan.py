@@ -6,20 +6,15 @@ robot state `x`, `y`, `heading`; objects from `bx`, `by` and `carried` indexed b
 
 from __future__ import annotations
 
-import json
 import math
 import sys
 from collections.abc import Mapping, Sequence
 from decimal import Decimal
 from fractions import Fraction
-from pathlib import Path
 from typing import Any
 
-from ..errors import UsageError
-from ..model.trace import Trace, dumps, json_value
 from ..passes.primitives import ACTION_VAR
-
-PLAN_FORMAT = "cosmop-plan/1"
+from .trace import Trace, json_value
 
 
 def _split_action(member: str) -> tuple[str, list[str]]:
@@ -78,56 +73,9 @@ def _label(step: dict[str, Any]) -> str:
     return step["primitive"] + (f"[{', '.join(step['args'])}]" if step["args"] else "")
 
 
-def plan_document(program: Any, trace: Trace, plan: list[dict[str, Any]]) -> dict[str, Any]:
-    scenes = [s.name for _, s in program.table.scenes.values() if s is not None]
-    return {
-        "format": PLAN_FORMAT,
-        "spec": program.source.name,
-        "scene": scenes[0] if scenes else None,
-        "bound": trace.bound,
-        "initial": {"pose": _pose(trace, 0), "objects": _objects(trace, 0)},
-        "plan": plan,
-    }
-
-
-def save_plan(program: Any, trace: Trace, plan: list[dict[str, Any]], path: Path) -> None:
-    try:
-        Path(path).write_text(dumps(plan_document(program, trace, plan), indent=1) + "\n",
-                              encoding="utf-8")
-    except OSError as e:
-        raise UsageError(f"cannot write {path}: {e.strerror or e}") from None
-
-
-def plot_program_plan(program: Any, trace: Trace, plan: list[dict[str, Any]], path: Path) -> None:
-    scenes = [s for _, s in program.table.scenes.values() if s is not None]
-    if not scenes:
-        raise UsageError("--plot needs a spec with a scene")
-    from ..report.plot import plot_plan
-
-    plot_plan(scenes[0], plan, path)
-
-
-def read_plan_steps(path: Path) -> list[dict[str, Any]]:
-    """The steps of a plan file written by `solve --plan-out`, checked by `check_plan_steps`
-    (a PlanError naming the file if malformed)."""
-    from ..errors import PlanError
-    from ..source import Source
-
-    text = Source.from_file(path).text
-    try:
-        data = json.loads(text)
-    except json.JSONDecodeError as e:
-        raise PlanError(f"not valid JSON: {e.msg} (line {e.lineno}, column {e.colno})",
-                        path=str(path)) from None
-    except ValueError:  # Python's int/str limit, in a number of thousands of digits
-        raise PlanError(f"not valid JSON: a number of more than {sys.get_int_max_str_digits()} "
-                        "digits", path=str(path)) from None
-    except RecursionError:
-        raise PlanError("not valid JSON: nested too deeply", path=str(path)) from None
-    steps = data.get("plan") if isinstance(data, dict) else None
-    if not isinstance(steps, list):
-        raise PlanError("expected a JSON object with a list `plan`", path=str(path))
-    return check_plan_steps(steps, path=str(path))
+def initial_state_json(trace: Trace) -> dict[str, Any]:
+    """The robot pose and the objects at instant 0, as the plan file records them."""
+    return {"pose": _pose(trace, 0), "objects": _objects(trace, 0)}
 
 
 def check_plan_steps(plan: Sequence[Any], path: str | None = None) -> list[dict[str, Any]]:

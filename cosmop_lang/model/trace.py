@@ -1,18 +1,19 @@
 """Traces: the value of every declared variable at every instant 0..K, read from a model.
 
-`Trace.from_model` maps solver values back through the symbol naming of the lowering;
+`Trace.from_model` reads the solver's values through a lookup the encoding provides (which owns
+the symbol names);
 `to_json` follows the documented JSON shape (booleans, integers, reals as numbers or exact
 fraction strings, enums as member names, indexed variables as objects keyed by index).
 """
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 from fractions import Fraction
 from typing import Any
 
 from ..check.symbols import SymbolTable
-from ..temporal.lower import symbol_name
 
 Key = tuple[str, tuple[str, ...]]
 
@@ -25,14 +26,16 @@ class Trace:
     table: SymbolTable
 
     @classmethod
-    def from_model(cls, table: SymbolTable, bound: int, model: dict[str, Any]) -> Trace:
+    def from_model(cls, table: SymbolTable, bound: int,
+                   lookup: Callable[[str, tuple[str, ...], int], Any]) -> Trace:
+        """The trace whose value of `var[index]` at instant k is `lookup(var, index, k)`."""
         values: dict[Key, list[Any]] = {}
         for info in table.vars.values():
             members = table.enums[info.type[5:]].members if info.type.startswith("enum:") else None
             for index in info.instances():
                 row = []
                 for k in range(bound + 1):
-                    v = model[symbol_name(info.name, index, k)]
+                    v = lookup(info.name, index, k)
                     if info.type == "int":
                         v = int(v)
                     elif info.type == "real":
@@ -44,6 +47,21 @@ class Trace:
                     row.append(v)
                 values[(info.name, index)] = row
         return cls(bound, values, table)
+
+    def columns(self) -> list[tuple[str, Key]]:
+        """Each variable instance with its label in tables and the API: `p`, `bx[b1]`."""
+        out = []
+        for info in self.table.vars.values():
+            for index in info.instances():
+                label = info.name if not index else f"{info.name}[{','.join(index)}]"
+                out.append((label, (info.name, index)))
+        return out
+
+    def rows(self) -> list[dict[str, Any]]:
+        """One dict per instant 0..K, keyed by the column labels (reals as `Fraction`s)."""
+        columns = self.columns()
+        return [{label: self.values[key][k] for label, key in columns}
+                for k in range(self.bound + 1)]
 
     def numeric_values(self) -> dict[Key, list[Any]]:
         """Values with enum members as their indices (what the evaluator reads)."""

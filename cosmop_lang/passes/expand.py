@@ -191,10 +191,10 @@ class Expander:
         candidates = list(env) + t.all_names()
         raise NameError_(f"unknown name `{name}`{suggest(name, candidates)}", node.span)
 
-    def named_constant(self, name: str) -> Fraction | None:
+    def named_constant(self, name: str, span: Span | None = None) -> Fraction | None:
         """The value of the declared constant `name` (after overrides); None when it is not a
-        number (a constant may stand for a formula)."""
-        node = self._const(name, None)
+        number (a constant may stand for a formula). Checks its declaration on first use."""
+        node = self._const(name, span)
         return node.attr if node.op == "num" else None
 
     def _const(self, name: str, span: Span | None) -> Node:

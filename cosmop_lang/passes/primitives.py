@@ -10,14 +10,11 @@ Each instance is its own named constraint (for `--explain`).
 from __future__ import annotations
 
 import itertools
-from typing import TYPE_CHECKING
 
 from ..check.symbols import EnumInfo, SymbolTable, VarInfo, resolve_set
 from ..ir import program as P
+from ..ir.constraints import Constraint
 from .expand import Expander
-
-if TYPE_CHECKING:
-    from ..compiler import Constraint
 
 ACTION_VAR = "action"
 ACTION_ENUM = "Action"
@@ -51,8 +48,6 @@ def declare_actions(table: SymbolTable) -> None:
 
 def expand_primitives(table: SymbolTable, expander: Expander) -> list[Constraint]:
     """One constraint per primitive instance and per frame condition."""
-    from ..compiler import Constraint
-
     out: list[Constraint] = []
     if table.primitives:
         action = expander.var_node(table.vars[ACTION_VAR], (), table.primitives[0].span)

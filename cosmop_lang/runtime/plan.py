@@ -9,7 +9,6 @@ the step and the field.
 
 from __future__ import annotations
 
-import json
 import math
 import re
 from collections.abc import Mapping, Sequence
@@ -18,12 +17,15 @@ from fractions import Fraction
 from pathlib import Path
 from typing import Any
 
-from ..errors import FileError, PlanError
+from ..errors import PlanError
+from ..model.trace import ExactDecimal
+from ..model.planfile import PLAN_FORMAT, check_document, kind_of, read_plan_document
 from ..scene.model import Scene
 from .robot import angle_between
 from .world import ObjectState
 
-PLAN_FORMAT = "cosmop-plan/1"
+__all__ = ["PLAN_FORMAT", "Plan", "PlanStep", "load_plan", "parse_plan", "validate_steps"]
+
 PRIMITIVES = {"GoTo": 0, "Push": 1, "PickUp": 1, "Leave": 1}  # name -> number of args
 #: plan poses may be off the scene's by this much (rounding in the solver's output), mm / deg
 PLAN_TOLERANCE = 1.0
@@ -65,61 +67,20 @@ class Plan:
 
 def load_plan(path: str | Path, scene: Scene) -> Plan:
     """Read and check a `cosmop-plan/1` file against `scene`."""
-    name = str(path)
-    p = Path(path)
-    if p.is_dir():
-        raise FileError("is a directory, not a plan file", path=name)
-    try:
-        text = p.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise FileError("no such file", path=name) from None
-    except (OSError, UnicodeDecodeError) as e:
-        raise FileError(f"cannot read plan file: {e}", path=name) from None
-    try:
-        data = json.loads(text)  # NaN/Infinity parse, and are refused field by field below
-    except json.JSONDecodeError as e:
-        raise PlanError(
-            f"not valid JSON: {e.msg} at line {e.lineno} column {e.colno}", path=name
-        ) from None
-    except ValueError:  # an integer past Python's digit limit for int(str)
-        raise PlanError("holds a number too long to read (over 4300 digits)", path=name) from None
-    return parse_plan(data, scene, path=name)
+    return parse_plan(read_plan_document(path), scene, path=str(path))
 
 
 def parse_plan(data: Any, scene: Scene, *, path: str | None = None) -> Plan:
-    """Check a decoded plan file (see `load_plan`)."""
-    if not isinstance(data, dict):
-        raise PlanError(f"a plan file holds a JSON object, not {_kind(data)}", path=path)
-    for key in ("format", "bound", "initial", "plan"):
-        if key not in data:
-            raise PlanError(f"missing key {key!r} at the top level", path=path)
-    if data["format"] != PLAN_FORMAT:
-        raise PlanError(f"format must be {PLAN_FORMAT!r}, not {data['format']!r}", path=path)
-    for key in ("spec", "scene"):
-        if key in data and not isinstance(data[key], str):
-            raise PlanError(f"{key!r} must be a string, not {_kind(data[key])}", path=path)
-    bound = data["bound"]
-    if isinstance(bound, bool) or not isinstance(bound, int) or bound < 0:
-        raise PlanError(f"'bound' must be a non-negative integer, not {bound!r}", path=path)
+    """Check a decoded plan document (its top level by `model.planfile`) against `scene`."""
+    check_document(data, path)
     initial = data["initial"]
-    if not isinstance(initial, dict):
-        raise PlanError(f"'initial' must be an object, not {_kind(initial)}", path=path)
-    for key in ("pose", "objects"):
-        if key not in initial:
-            raise PlanError(f"missing key {key!r} in 'initial'", path=path)
     pose = _pose(initial["pose"], "initial: field 'pose'", path)
     objects = _objects(initial["objects"], scene, "initial: field 'objects'", path)
-    if not isinstance(data["plan"], list):
-        raise PlanError(f"'plan' must be a list of steps, not {_kind(data['plan'])}", path=path)
-    if len(data["plan"]) > bound:
-        raise PlanError(
-            f"the plan has {len(data['plan'])} steps, more than its bound {bound}", path=path
-        )
     steps = validate_steps(data["plan"], scene, pose, objects, path=path)
     return Plan(
         spec=data.get("spec", ""),
         scene=data.get("scene", ""),
-        bound=bound,
+        bound=data["bound"],
         initial_pose=pose,
         initial_objects=objects,
         steps=steps,
@@ -183,7 +144,7 @@ def _step(item: Any, scene: Scene, number: int, path: str | None) -> PlanStep:
     """One decoded step, with the shape of every field checked."""
     where = f"step {number}"
     if not isinstance(item, dict):
-        raise PlanError(f"{where}: a step is an object, not {_kind(item)}", path=path)
+        raise PlanError(f"{where}: a step is an object, not {kind_of(item)}", path=path)
     for key in ("step", "primitive", "args", "pose", "objects"):
         if key not in item:
             raise PlanError(f"{where}: missing field {key!r}", path=path)
@@ -215,12 +176,15 @@ def _number(x: Any, where: str, path: str | None) -> float:
     """A finite number: a JSON number, or an exact fraction string "n/d" as the solver writes
     reals that are no finite decimal."""
     fraction = isinstance(x, str) and _FRACTION.fullmatch(x.strip())
-    if not fraction and (isinstance(x, bool) or not isinstance(x, (int, float))):
+    decimal = isinstance(x, ExactDecimal)  # a plan solved in this process, not read from JSON
+    if not (fraction or decimal) and (isinstance(x, bool) or not isinstance(x, (int, float))):
         raise PlanError(f"{where} must be a number, not {x!r}", path=path)
     try:
         if fraction:
             n, d = (int(part) for part in x.strip().split("/"))
             value = float(Fraction(n, d)) if d != 0 else math.nan
+        elif decimal:  # a finite decimal no float holds exactly (model.trace.ExactDecimal)
+            value = float(Fraction(x.strip()))
         else:
             value = float(x)
     except (OverflowError, ValueError):  # past float range, or past the digit limit
@@ -245,7 +209,7 @@ def _pose(x: Any, where: str, path: str | None) -> tuple[float, float, float]:
 
 def _objects(x: Any, scene: Scene, where: str, path: str | None) -> dict[str, ObjectState]:
     if not isinstance(x, dict):
-        raise PlanError(f"{where} must be an object of object states, not {_kind(x)}", path=path)
+        raise PlanError(f"{where} must be an object of object states, not {kind_of(x)}", path=path)
     known = [b.name for b in scene.objects]
     unknown = sorted(set(x) - set(known))
     if unknown:
@@ -261,7 +225,7 @@ def _objects(x: Any, scene: Scene, where: str, path: str | None) -> dict[str, Ob
     for name in known:
         o = x[name]
         if not isinstance(o, dict):
-            raise PlanError(f"{where}[{name!r}] must be an object, not {_kind(o)}", path=path)
+            raise PlanError(f"{where}[{name!r}] must be an object, not {kind_of(o)}", path=path)
         for key in ("x", "y", "carried"):
             if key not in o:
                 raise PlanError(f"{where}[{name!r}]: missing field {key!r}", path=path)
@@ -404,16 +368,6 @@ def _check_objects(
 
 def _fmt(p: Sequence[float]) -> str:
     return "(" + ", ".join(f"{v:g}" for v in p) + ")"
-
-
-def _kind(x: Any) -> str:
-    return {
-        dict: "an object",
-        list: "a list",
-        str: "a string",
-        bool: "a boolean",
-        type(None): "null",
-    }.get(type(x), "a number")
 
 
 def initial_state(scene: Scene) -> tuple[tuple[float, float, float], dict[str, ObjectState]]:

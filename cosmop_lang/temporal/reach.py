@@ -20,6 +20,7 @@ merged into their hull.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from fractions import Fraction
 from typing import TYPE_CHECKING, Any
@@ -28,7 +29,7 @@ from ..ir.nodes import BINARY_TEMPORAL, UNARY_TEMPORAL, walk_postorder
 from ..smt.terms import Term, num_text
 
 if TYPE_CHECKING:
-    from ..compiler import Program
+    from ..ir.constraints import Constraint
     from .lower import Lowering
     from .templates import Templates
 
@@ -70,10 +71,11 @@ class Reach:
 class _Window:
     """The step-local constraints on a two-state window, split by the action they are guarded by."""
 
-    def __init__(self, program: Program, lowering: Lowering, templates: Templates) -> None:
+    def __init__(self, constraints: Sequence[Constraint], lowering: Lowering,
+                 templates: Templates) -> None:
         self.window = window = templates.window(lowering)
         self.builder = window.b
-        table = program.table
+        table = lowering.table
         self.names: list[str] = []
         self.sorts: list[str] = []
         self.domain: list[tuple[Bound, Bound]] = []
@@ -106,7 +108,7 @@ class _Window:
         self.init: list[Term] = []
         self.common: list[Term] = []
         self.guarded: dict[int, list[Term]] = {}
-        for c in program.constraints:
+        for c in constraints:
             if c.instants == "initial":
                 if _is_state_formula(c.formula):
                     self.init.append(self.window.at(c.formula)[0])
@@ -159,11 +161,11 @@ def _is_state_formula(formula) -> bool:
     return True
 
 
-def reachable(program: Program, lowering: Lowering, K: int) -> Reach | None:
-    """The boxes of instants 0..K (None when the program has no step constraints)."""
+def reachable(constraints: Sequence[Constraint], lowering: Lowering, K: int) -> Reach | None:
+    """The boxes of instants 0..K (None when there are no step constraints)."""
     from .templates import templates_of
 
-    w = _Window(program, lowering, templates_of(lowering.b))
+    w = _Window(constraints, lowering, templates_of(lowering.b))
     if not w.common and not w.guarded:
         return None
     n = w.n

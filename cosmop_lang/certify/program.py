@@ -1,0 +1,40 @@
+"""Certification of a whole program: every constraint judged on a trace by the evaluator.
+
+The evaluator (`certify.evaluate`) reads the semantics, never the encoding; this driver checks
+that enum values are members, then asks it for each constraint at the instants it must hold.
+"""
+
+from __future__ import annotations
+
+from ..deep import deep
+from ..errors import CertificationError
+from ..ir.constraints import Program
+from ..model.trace import Trace
+from .evaluate import Evaluator
+
+
+@deep
+def certify(program: Program, trace: Trace) -> None:
+    """Check every constraint on the trace with the semantic evaluator; raise if one fails."""
+    table = program.table
+    enum_index = {m: i for e in table.enums.values() for i, m in enumerate(e.members)}
+    values = trace.numeric_values()
+    for key, row in values.items():
+        vtype = str(table.vars[key[0]].type)
+        if vtype.startswith("enum:"):
+            n = len(table.enums[vtype[5:]].members)
+            for k, v in enumerate(row):
+                if not (isinstance(v, int) and 0 <= v < n):
+                    raise CertificationError(
+                        f"certification failed: {key[0]} at instant {k} is {v!r}, not a member")
+    evaluator = Evaluator(values, trace.bound, enum_index)
+    for c in program.constraints:
+        truth = evaluator.truth(c.formula)
+        instants = [0] if c.instants == "initial" else list(range(trace.bound))
+        for k in instants:
+            if not truth[k]:
+                raise CertificationError(
+                    f"certification failed: the solver's model violates {c.name} "
+                    f"({c.span.location() if c.span else program.source.name}) at instant {k}; "
+                    "this is a bug in cosmop-lang, please report it with the input files",
+                    c.span)

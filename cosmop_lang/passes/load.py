@@ -1,0 +1,111 @@
+"""The front end as one call: parse a file and its imports, collect, check and expand them.
+
+`load_program` gives the `Program` every later stage reads; `check_bound` is the rule for a
+bound (a whole number from 0 to `MAX_BOUND`) wherever one comes from.
+"""
+
+from __future__ import annotations
+
+from fractions import Fraction
+from pathlib import Path
+from typing import Any
+
+from ..check.names import check_definition_names
+from ..check.symbols import collect, find_import, suggest
+from ..deep import deep
+from ..errors import UsageError
+from ..ir import program as P
+from ..ir.constraints import Constraint, Program
+from ..scene.model import Scene
+from ..source import Source, Span
+from ..syntax.build import parse_module
+from .expand import Expander
+from .primitives import declare_actions, expand_primitives
+
+MAX_BOUND = 100_000
+
+
+def load_modules(source: Source) -> list[P.Module]:
+    """Parse a source and, depth first, the libraries it imports (each once)."""
+    modules: list[P.Module] = []
+    seen: set[str] = set()
+
+    def visit(src: Source) -> None:
+        module = parse_module(src)
+        for decl in module.decls:
+            if isinstance(decl, P.ImportDecl):
+                path = find_import(decl.name, src, decl.span)
+                key = str(path.resolve())
+                if key in seen:
+                    continue
+                seen.add(key)
+                visit(Source.from_file(path))
+        modules.append(module)
+
+    seen.add(str(Path(source.name).resolve()))
+    visit(source)
+    return modules
+
+
+@deep
+def load_program(source: Source | str | Path, scene: Scene | dict[str, Scene] | None = None,
+                 consts: dict[str, Any] | None = None) -> Program:
+    """Parse, check and expand a program (from a `Source`, a path, or `.cltl` text).
+
+    `consts` overrides declared constants by name (e.g. `{"clearance": 50}`)."""
+    if isinstance(source, Path):
+        source = Source.from_file(source)
+    elif isinstance(source, str):
+        source = Source("<string>", source)
+    modules = load_modules(source)
+    table = collect(modules, scene)
+    declare_actions(table)
+    overrides: dict[str, Fraction] = {}
+    for name, value in (consts or {}).items():
+        if name not in table.consts:
+            raise UsageError(f"cannot override the constant `{name}`: no constant `{name}` is "
+                             f"declared{suggest(name, list(table.consts))}")
+        overrides[name] = value
+    expander = Expander(table, overrides)
+    check_definition_names(table)
+    # every constant is checked, used or not
+    constants = {name: expander.named_constant(name, decl.span)
+                 for name, decl in table.consts.items()}
+    constraints: list[Constraint] = []
+    for decl in table.inits:
+        f = expander.formula(decl.formula, {}, "in `init`")
+        constraints.append(Constraint("init", decl.span, f, "initial"))
+    for i, decl in enumerate(table.specs, 1):
+        f = expander.formula(decl.formula, {}, "as a spec")
+        constraints.append(Constraint(f"spec {i}", decl.span, f, "initial"))
+    constraints.extend(expand_primitives(table, expander))
+    default_bound = None
+    if table.bound is not None:
+        default_bound = check_bound(expander.constant(table.bound.value, "the bound"),
+                                    table.bound.value.span)
+    return Program(source, table, constraints, default_bound, expander.types,
+                   dict(expander.overrides), constants, expander.quantified)
+
+
+def check_bound(value: Any, span: Span | None = None) -> int:
+    """A bound must be a whole number from 0 to MAX_BOUND."""
+    if isinstance(value, bool) or not isinstance(value, (int, Fraction)):
+        raise UsageError(f"the bound must be a whole number, not {value!r}", span)
+    if Fraction(value).denominator != 1:
+        raise UsageError(f"the bound must be a whole number, not {value}", span)
+    k = int(value)
+    if k < 0:
+        raise UsageError(f"the bound must be 0 or more, not {k}", span)
+    if k > MAX_BOUND:
+        raise UsageError(f"the bound {k} is too large (at most {MAX_BOUND})", span)
+    return k
+
+
+def resolve_bound(program: Program, bound: int | None) -> int:
+    """The bound given, else the program's `bound K` line."""
+    if bound is not None:
+        return check_bound(bound)
+    if program.default_bound is None:
+        raise UsageError(f"no bound: give one (`bound=K`) or a `bound K` line in "
+                         f"{program.source.name}")
+    return program.default_bound
