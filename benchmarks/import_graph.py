@@ -17,9 +17,15 @@ ROOT = Path(__file__).resolve().parent.parent / "cosmop_lang"
 
 
 def part(module: str) -> str:
-    """`cosmop_lang.temporal.lower` -> `temporal`; `cosmop_lang.cli` -> `cli`."""
+    """`cosmop_lang.temporal.lower` -> `temporal`; `cosmop_lang.cli` -> `cli`; a name of the
+    package itself (`from . import __version__`) -> `__init__`."""
     pieces = module.split(".")
-    return pieces[1] if len(pieces) > 1 else "__init__"
+    if len(pieces) < 2:
+        return "__init__"
+    name = pieces[1]
+    if (ROOT / name).is_dir() or (ROOT / f"{name}.py").is_file():
+        return name
+    return "__init__"
 
 
 def edges() -> dict[str, set[str]]:

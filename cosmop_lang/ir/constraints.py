@@ -30,7 +30,7 @@ class Constraint:
 class Program:
     """A checked and expanded program: its symbols and its constraints as core formulas.
 
-    `table` is the `check.symbols.SymbolTable` of the program and its imports (a layer above
+    `table` is the `checks.symbols.SymbolTable` of the program and its imports (a layer above
     this one: held, not imported)."""
 
     source: Source

@@ -13,7 +13,7 @@ from dataclasses import dataclass
 from fractions import Fraction
 from typing import Any
 
-from ..check.symbols import SymbolTable
+from ..checks.symbols import SymbolTable
 
 Key = tuple[str, tuple[str, ...]]
 

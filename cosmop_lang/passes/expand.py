@@ -3,7 +3,7 @@
 Names are resolved (variables, constants, enum members, set elements, scene fields),
 definitions are inlined, finite quantifiers unrolled, relation chains split, constants folded
 exactly (as `Fraction`s). Every core node gets a type in `Expander.types`; each rule that can be
-broken raises a located error (`check.types`). Core nodes are hash-consed, so unrolled
+broken raises a located error (`checks.types`). Core nodes are hash-consed, so unrolled
 quantifiers and repeated definitions share their common parts.
 """
 
@@ -15,8 +15,8 @@ from dataclasses import dataclass
 from fractions import Fraction
 from typing import Any
 
-from ..check import types as T
-from ..check.symbols import SymbolTable, VarInfo, resolve_set, suggest
+from ..checks import types as T
+from ..checks.symbols import SymbolTable, VarInfo, resolve_set, suggest
 from ..errors import InputError, NameError_, TypeError_, UsageError
 from ..ir import program as P
 from ..ir.nodes import BINARY_TEMPORAL, UNARY_TEMPORAL, Interner, Node, walk_postorder

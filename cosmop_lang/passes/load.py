@@ -10,8 +10,8 @@ from fractions import Fraction
 from pathlib import Path
 from typing import Any
 
-from ..check.names import check_definition_names
-from ..check.symbols import collect, find_import, suggest
+from ..checks.names import check_definition_names
+from ..checks.symbols import collect, find_import, suggest
 from ..deep import deep
 from ..errors import UsageError
 from ..ir import program as P

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import itertools
 
-from ..check.symbols import EnumInfo, SymbolTable, VarInfo, resolve_set
+from ..checks.symbols import EnumInfo, SymbolTable, VarInfo, resolve_set
 from ..ir import program as P
 from ..ir.constraints import Constraint
 from .expand import Expander

@@ -15,7 +15,7 @@ from collections.abc import Callable
 from fractions import Fraction
 from typing import Any
 
-from ..check.symbols import SymbolTable
+from ..checks.symbols import SymbolTable
 from ..ir.nodes import Node, walk_postorder
 from ..smt.terms import Lin, Term, TermBuilder, lin_add, lin_atom, lin_const, lin_scale
 

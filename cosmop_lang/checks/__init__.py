@@ -1,0 +1,1 @@
+"""Static checks: the symbol table, names and type rules."""
