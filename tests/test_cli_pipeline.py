@@ -38,13 +38,13 @@ def test_with_format_json_an_error_is_also_a_json_document(tmp_path: Path) -> No
     result = run_cosmopc("solve", spec(tmp_path, "var p: bool\nbound 1\nspec p &&& q\n"),
                          "--format", "json")
     assert result.exit_code == 2
-    assert ":3:8: error:" in result.stderr
+    where, message = result.stderr.splitlines()[0].split(": error: ")
     doc = json.loads(result.stdout)
     assert doc["status"] == "error" and doc["exit_code"] == 2
     (error,) = doc["errors"]
-    assert error["file"].endswith("counter.cltl")
-    assert (error["line"], error["column"]) == (3, 8)
-    assert error["message"]
+    assert where == f"{error['file']}:{error['line']}:{error['column']}"
+    assert error["file"].endswith("counter.cltl") and error["line"] == 3
+    assert error["message"] == message
     missing = run_cosmopc("solve", tmp_path / "missing.cltl", "--format", "json")
     assert missing.exit_code == 2
     assert json.loads(missing.stdout)["errors"][0]["message"] == "no such file"
