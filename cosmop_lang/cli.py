@@ -76,10 +76,6 @@ class Outcome:
     """
 
     @staticmethod
-    def for_status(status: str) -> int:
-        return exitcodes.for_status(status)
-
-    @staticmethod
     def for_error(err: BaseException) -> int:
         if isinstance(err, CosmopError):
             return err.exit_code
@@ -570,7 +566,7 @@ def run(
             loaded.source, scene_obj, plan_path=plan, consts=consts, bound=k,  # type: ignore[arg-type]
             backend=backend, timeout=timeout, humans=humans, seed=seed,
             limits=parse_limit_args(limit or []), log_path=log, plot_path=plot,
-            animate_path=animate, replan=not no_replan)
+            animate_path=animate, replan=not no_replan, declared=dict(program.constants))
         print(summary)
         return code
 

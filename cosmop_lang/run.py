@@ -186,6 +186,25 @@ def person_obstacle(name: str, person: dict[str, Any]) -> Obstacle:
                     (Fraction(math.ceil(px + r)), Fraction(math.ceil(py + r))))
 
 
+def too_little_clearance(plan_path: Path, consts: dict[str, Fraction],
+                         declared: dict[str, Fraction | None]) -> str | None:
+    """Why a plan file must be solved again for this run (None: it need not): it was solved
+    with a smaller `clearance` than the run plans with."""
+    from .model.planfile import read_plan_document
+
+    needed = consts.get("clearance")
+    if needed is None:
+        return None
+    recorded = read_plan_document(plan_path).get("consts", {})
+    have = Fraction(str(recorded["clearance"])) if "clearance" in recorded else \
+        declared.get("clearance")
+    if have is None or have >= needed:
+        return None
+    return (f"note: {plan_path} was solved with clearance {have} mm, and passive safety lets "
+            f"a robot touching a wall or an object not move at all: solving it again with "
+            f"--const clearance={needed} (give --const clearance=N to choose)")
+
+
 def library_constant(program: Program, name: str, default: Fraction) -> Fraction:
     """The value of a declared numeric constant (after --const overrides), else `default`."""
     value = program.constants.get(name)
@@ -216,20 +235,31 @@ def goto_can_leave(scene: Scene, x: Fraction | int, y: Fraction | int, margin: F
 def run_command(spec: Source, scene: Scene, *, plan_path: Path | None, consts: dict[str, Fraction],
                 bound: int | None, backend: str | None, timeout: float | None, humans: int,
                 seed: int, limits: dict[str, str], log_path: Path | None,
-                plot_path: Path | None, animate_path: Path | None, replan: bool = True
-                ) -> tuple[int, str]:
-    """The whole `run`: returns (exit code, summary text)."""
+                plot_path: Path | None, animate_path: Path | None, replan: bool = True,
+                declared: dict[str, Fraction | None] | None = None) -> tuple[int, str]:
+    """The whole `run`: returns (exit code, summary text).
+
+    `declared` holds the constants as the user's spec and `--const`s set them (before the
+    run's own `RUN_CONSTS`): a plan file solved with less clearance than the run plans with is
+    solved again, at its bound, with the run's (and the summary says so)."""
     from . import exitcodes
     from .runtime import load_plan, run_plan
 
     program: Program = load_program(spec, scene, consts)
     initial = None
+    notes: list[str] = []
     if plan_path is not None:
         plan = load_plan(plan_path, scene)
-        steps: list[Any] = list(plan.steps)
-        initial = plan
-        K = len(steps)
-    else:
+        short = too_little_clearance(plan_path, consts, declared or {})
+        if short is None:
+            steps: list[Any] = list(plan.steps)
+            initial = plan
+            K = len(steps)
+        else:
+            notes.append(short)
+            bound = plan.bound
+            plan_path = None
+    if plan_path is None:
         K = resolve_bound(program, bound)
         outcome = solve(program, SolveRequest(bound=K, backend=backend, timeout=timeout))
         if outcome.plan is None:
@@ -260,7 +290,7 @@ def run_command(spec: Source, scene: Scene, *, plan_path: Path | None, consts: d
         from .runtime import animate_run
 
         animate_run(scene, result, animate_path)
-    lines = [result.summary()]
+    lines = notes + [result.summary()]
     lines.append(f"least distance to any obstacle while moving: {result.min_distance_moving:.1f} "
                  f"mm (people may walk into a stopped robot: overall {result.min_distance:.1f} mm)")
     for v in result.violations[:10]:

@@ -102,3 +102,27 @@ def test_plot_takes_the_solve_options(tmp_path: Path) -> None:
 def test_compile_help_offers_no_bound_auto() -> None:
     result = run_cli("compile", "--help")
     assert "auto" not in result.stdout
+
+
+def test_the_readme_flow_solve_plan_out_then_run_plan_completes(tmp_path: Path) -> None:
+    """A plan `solve` writes with the library's defaults (clearance 0, the paper's) is solved
+    again by `run` with the clearance the runtime needs, and `run` says so."""
+    from cosmop_lang.examples import write_cleanup
+
+    write_cleanup(tmp_path / "cleanup")
+    task, scene = tmp_path / "cleanup" / "task.cltl", tmp_path / "cleanup" / "scene.toml"
+    plan = tmp_path / "plan.json"
+    solved = run_cli("solve", task, "--scene", scene, "--plan-out", plan)
+    assert solved.exit_code == 0
+    assert json.loads(plan.read_text())["consts"] == {}
+    ran = run_cli("run", task, "--scene", scene, "--plan", plan)
+    assert ran.exit_code == 0, ran.stdout + ran.stderr
+    assert ran.stdout.startswith(f"note: {plan} was solved with clearance 0 mm")
+    assert "--const clearance=100" in ran.stdout
+    assert "completed: 24/24 steps" in ran.stdout
+    # a plan solved with the run's clearance is run as it is
+    again = run_cli("solve", task, "--scene", scene, "--plan-out", plan, "--const", "clearance=100")
+    assert again.exit_code == 0
+    assert json.loads(plan.read_text())["consts"] == {"clearance": 100}
+    ran = run_cli("run", task, "--scene", scene, "--plan", plan)
+    assert ran.exit_code == 0 and "note:" not in ran.stdout
