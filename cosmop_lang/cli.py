@@ -485,9 +485,10 @@ def plot(
 
             scene_obj = load_scene(scene)
         if plan is not None:
+            from .model.plan import check_plan_steps
             from .model.planfile import read_plan_document
 
-            steps = read_plan_document(plan)["plan"]
+            steps = check_plan_steps(read_plan_document(plan)["plan"], path=str(plan))
         else:
             if not program.table.primitives:
                 raise UsageError(f"plot draws plans, and {spec} has no primitives")
