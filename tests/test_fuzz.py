@@ -715,7 +715,7 @@ def test_a_broken_scene_and_plan_through_real_subprocesses(work: Path) -> None:
                          "-o", work / "sub.svg", timeout=CALL_TIMEOUT)
     FIGURES.exits["subprocess"][str(result.exit_code)] += 1
     assert result.exit_code == 2 and "Traceback" not in result.stderr
-    assert result.stderr.startswith(f"{plan}: error: expected a JSON object with a list `plan`")
+    assert result.stderr.startswith(f"{plan}: error: missing key 'bound' at the top level")
 
 
 # ---------------------------------------------------------------------------------------------
@@ -788,7 +788,8 @@ def test_a_non_finite_pose_in_a_plan_is_a_plan_error(pose: str, work: Path,
 
 def test_a_malformed_plan_step_error_names_the_plan_file(work: Path) -> None:
     path = work / "step.json"
-    path.write_text('{"plan": [1]}', encoding="utf-8")
+    path.write_text('{"format": "cosmop-plan/1", "bound": 1, "initial": {"pose": [0, 0, 0], '
+                    '"objects": {}}, "plan": [1]}', encoding="utf-8")
     call = run_in_process("pinned bugs", "plot", CLEANUP_TASK, "--scene", CLEANUP_SCENE,
                           "--plan", path, "-o", work / "step.svg")
     assert call.exit_code == 2

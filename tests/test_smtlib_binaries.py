@@ -25,7 +25,7 @@ from hypothesis import strategies as st
 from strategies import Spec, core_specs, examples
 
 from cosmop_lang.compiler import certify, compile_problem, load_program, solve
-from cosmop_lang.model.trace import Trace
+from cosmop_lang.pipeline.encoding import Encoding
 
 
 def find_binary(name: str, distribution: str) -> str | None:
@@ -150,7 +150,7 @@ def check_binaries_agree(tmp_path: Path, text: str, bound: int) -> str:
             names = [n for n, _ in compile_problem(program, bound).problem.declarations]
             model = z3_model(output, set(names))
             full = {n: model.get(n, _default(n, program)) for n in names}
-            certify(program, Trace.from_model(program.table, bound, full))
+            certify(program, Encoding(program).decode(bound, full))
     if YICES is not None:
         output = run_yices(script)
         assert answer_of(output, expected) == expected, output[:2000]

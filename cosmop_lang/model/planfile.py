@@ -15,8 +15,9 @@ from fractions import Fraction
 from pathlib import Path
 from typing import Any
 
-from ..errors import FileError, PlanError
+from ..errors import PlanError
 from ..outputs import write_text_atomic
+from ..source import Source
 from .plan import initial_state_json
 from .trace import Trace, dumps, json_value
 
@@ -45,19 +46,11 @@ def write_plan(path: str | Path, document: dict[str, Any]) -> None:
 def read_plan_document(path: str | Path) -> dict[str, Any]:
     """A plan file's JSON object, its top level checked (a `PlanError` naming the file)."""
     name = str(path)
-    p = Path(path)
-    if p.is_dir():
-        raise FileError("is a directory, not a plan file", path=name)
-    try:
-        text = p.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise FileError("no such file", path=name) from None
-    except (OSError, UnicodeDecodeError) as e:
-        raise FileError(f"cannot read plan file: {e}", path=name) from None
+    text = Source.from_file(path).text  # the same file errors as for a spec
     try:
         data = json.loads(text)  # NaN/Infinity parse, and are refused field by field later
     except json.JSONDecodeError as e:
-        raise PlanError(f"not valid JSON: {e.msg} at line {e.lineno} column {e.colno}",
+        raise PlanError(f"not valid JSON: {e.msg} (line {e.lineno}, column {e.colno})",
                         path=name) from None
     except ValueError:  # an integer past Python's digit limit for int(str)
         raise PlanError(f"holds a number too long to read (over "
