@@ -8,12 +8,10 @@ to the importing file; each imported file keeps its own `Source`, so errors name
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from pathlib import Path
 from typing import Any
 
 from ..errors import NameError_, UsageError
 from ..ir import program as P
-from ..resources import data_dir
 from ..scene.model import Scene
 from ..source import Source, Span
 
@@ -248,15 +246,3 @@ def _suggest(name: str, candidates: list[str]) -> str:
 def suggest(name: str, candidates: list[str]) -> str:
     """`; did you mean `x`?` when a candidate is close to `name`, else an empty string."""
     return _suggest(name, candidates)
-
-
-def find_import(name: str, importer: Source, span: Span) -> Path:
-    """Where `import name` points: the bundled stdlib first, then beside the importing file."""
-    stdlib = data_dir("stdlib") / f"{name}.cltl"
-    if stdlib.is_file():
-        return stdlib
-    here = Path(importer.name).parent / f"{name}.cltl"
-    if here.is_file():
-        return here
-    raise NameError_(f"cannot find library `{name}` (looked for {name}.cltl in the standard "
-                     f"library and beside {importer.name})", span)

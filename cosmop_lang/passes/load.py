@@ -11,40 +11,17 @@ from pathlib import Path
 from typing import Any
 
 from ..checks.names import check_definition_names
-from ..checks.symbols import collect, find_import, suggest
+from ..checks.symbols import collect, suggest
 from ..deep import deep
 from ..errors import UsageError
-from ..ir import program as P
+from ..imports import load_modules
 from ..ir.constraints import Constraint, Program
 from ..scene.model import Scene
 from ..source import Source, Span
-from ..syntax.build import parse_module
 from .expand import Expander
 from .primitives import declare_actions, expand_primitives
 
 MAX_BOUND = 100_000
-
-
-def load_modules(source: Source) -> list[P.Module]:
-    """Parse a source and, depth first, the libraries it imports (each once)."""
-    modules: list[P.Module] = []
-    seen: set[str] = set()
-
-    def visit(src: Source) -> None:
-        module = parse_module(src)
-        for decl in module.decls:
-            if isinstance(decl, P.ImportDecl):
-                path = find_import(decl.name, src, decl.span)
-                key = str(path.resolve())
-                if key in seen:
-                    continue
-                seen.add(key)
-                visit(Source.from_file(path))
-        modules.append(module)
-
-    seen.add(str(Path(source.name).resolve()))
-    visit(source)
-    return modules
 
 
 @deep
