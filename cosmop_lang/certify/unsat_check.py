@@ -1,0 +1,131 @@
+"""Checking an unsat answer on an independent path: the plain encoding, a second solver.
+
+`check_unsat` re-decides "no trace within bound K" with the certifier's own encoding of the
+source program (`certify.source_smt`: direct unrolling, no templates, no step invariants, its
+own printer), solved through an ordinary backend session by the fastest installed backend other
+than the one that answered. Its answer is one of `checked:NAME` (unsat again), `timeout` (no
+answer within the time given) or `no second solver`; a sat answer is a disagreement, raised as a
+`CertificationError` (exit 4) that names both answers, after the model found has been judged by
+`certify.source_eval` (so the message says whether the program really has a trace).
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Iterable
+from fractions import Fraction
+from typing import Any
+
+from ..errors import CertificationError
+from ..ir import program as P
+from ..scene.model import Scene
+from .source_program import SourceProgram, read_program
+from .source_smt import PlainEncoding, encode_program, symbol
+
+#: the second solvers, fastest first (docs/benchmarks.md: yices, then z3, then cvc5)
+PREFERENCE = ("yices", "z3", "cvc5")
+
+
+def solver_family(name: str) -> str:
+    """The solver behind a backend name: `pysmt:z3` and `smtlib:z3 -in` are both z3."""
+    name = name.strip()
+    for prefix in ("pysmt:", "smtlib:"):
+        if name.startswith(prefix):
+            name = name[len(prefix):]
+    word = name.split()[0] if name.split() else name
+    word = word.rsplit("/", 1)[-1]
+    if word.startswith("yices"):
+        return "yices"
+    return word
+
+
+def second_solver(exclude: Iterable[str]) -> str | None:
+    """The fastest installed backend whose solver is none of `exclude` (None if there is none)."""
+    from ..backends.registry import get_backend
+
+    excluded = {solver_family(n) for n in exclude if n}
+    for name in PREFERENCE:
+        if name in excluded:
+            continue
+        try:
+            if get_backend(name).is_installed():
+                return name
+        except Exception:  # noqa: BLE001, S112 - a broken backend is simply not a candidate
+            continue
+    return None
+
+
+def encoding_size(prog: SourceProgram, bound: int) -> int:
+    """The size measure of the default rule: variable instances times instants, times pieces.
+
+    Computed from the program as written, before anything is encoded (docs/benchmarks.md)."""
+    instances = sum(len(v.instances) for v in prog.vars.values())
+    return instances * (bound + 1) * max(1, len(prog.pieces))
+
+
+def check_unsat(modules: list[P.Module], scene: Scene | None, consts: dict[str, Any] | None,
+                bound: int, exclude: Iterable[str], timeout: float | None = None,
+                answered_by: str = "") -> str:
+    """Re-decide an unsat answer for bound `bound` independently (see the module docstring)."""
+    from ..deep import run_deep
+
+    exclude = list(exclude)
+    checker = second_solver(exclude)
+    if checker is None:
+        return "no second solver"
+    prog = read_program(modules, scene, consts)
+    encoding = run_deep(encode_program, prog, bound)
+    return solve_plain(prog, encoding, bound, checker, timeout,
+                       answered_by or ", ".join(exclude))
+
+
+def solve_plain(prog: SourceProgram, encoding: PlainEncoding, bound: int, checker: str,
+                timeout: float | None, answered_by: str) -> str:
+    from ..backends.registry import get_backend
+
+    deadline = time.perf_counter()
+    with get_backend(checker).open(encoding.logic) as session:
+        session.add(encoding.declarations, encoding.body)  # type: ignore[arg-type]
+        left = None if timeout is None else max(0.001, timeout - (time.perf_counter() - deadline))
+        result = session.check((), left)
+        if result.status == "unsat":
+            return f"checked:{checker}"
+        if result.status != "sat":
+            return "timeout"
+        model = session.values(encoding.declarations)  # type: ignore[arg-type]
+    values = _trace_values(prog, model, bound)
+    from .source_eval import certify_source
+
+    try:
+        certify_source(prog.modules, prog.scene, prog.overrides, values, bound)
+    except CertificationError as e:
+        verdict = f"its model fails certification ({e}), so the plain encoding is at fault"
+    else:
+        verdict = "its model passes certification from the source, so the unsat answer is wrong"
+    raise CertificationError(
+        f"unsat check failed: {answered_by} answered unsat within bound {bound}, but {checker} "
+        f"answered sat on the plain encoding of the source program; {verdict}. This is a bug in "
+        "cosmop-lang, please report it with the input files")
+
+
+def _trace_values(prog: SourceProgram, model: dict[str, Any], bound: int
+                  ) -> dict[tuple[str, tuple[str, ...]], list[Any]]:
+    """A model of the plain encoding as a trace (enums by member name)."""
+    values = {}
+    for var in prog.vars.values():
+        members = prog.enums.get(var.type)
+        for index in var.instances:
+            row = []
+            for k in range(bound + 1):
+                v = model[symbol((var.name, index), k)]
+                if var.type == "bool":
+                    v = bool(v)
+                elif var.type == "int":
+                    v = int(v)
+                elif var.type == "real":
+                    v = Fraction(v)
+                elif members is not None:
+                    v = members[int(v)] if 0 <= int(v) < len(members) else int(v)
+                row.append(v)
+            values[(var.name, index)] = row
+    return values
