@@ -237,3 +237,20 @@ def test_a_bad_verify_mode_is_a_usage_error(lamps: Path) -> None:
     result = run_cli("solve", lamps, "--verify-timeout", "0")
     assert result.exit_code == 2
     assert "--verify-timeout must be a positive number of seconds, not 0.0" in result.stderr
+
+
+@examples(80)
+@given(spec=core_specs(max_depth=3), bound=st.integers(0, 3),
+       backend=st.sampled_from(["z3", "yices"]))
+def test_the_plain_encoding_gets_the_compilers_answer_and_its_models_certify(
+        spec, bound: int, backend: str) -> None:
+    from cosmop_lang.certify.source_smt import encode_program
+    from cosmop_lang.certify.unsat_check import plain_answer
+
+    program = load_program(spec.text)
+    expected = solve(program, bound).status
+    prog = read_program(program.modules)
+    status, values = plain_answer(prog, encode_program(prog, bound), bound, backend, 60)
+    assert status == expected
+    if status == "sat":
+        certify_source(program.modules, None, {}, values, bound)

@@ -27,10 +27,12 @@ Key = tuple[str, tuple[str, ...]]
 
 @dataclass(frozen=True)
 class Num:
-    """A numeric SMT term and its sort ('Int' or 'Real')."""
+    """A numeric SMT term and its sort ('Int' or 'Real'); a `min`/`max` keeps its operands, so
+    that a comparison can split it (`max(a, b) <= c` is `a <= c & b <= c`)."""
 
     text: str
     sort: str
+    split: tuple[str, Any, Any] | None = None
 
 
 def symbol(key: Key, k: int) -> str:
@@ -133,6 +135,10 @@ class SymbolicAlgebra:
     def rel(self, op: str, a: Any, b: Any) -> Any:
         if not isinstance(a, Num) and not isinstance(b, Num):
             return _REL[op](a, b)
+        if op in ("<", "<=", ">", ">="):
+            split = self._split(op, a, b)
+            if split is not None:
+                return split
         sort = "Real" if "Real" in (_sort_of(a), _sort_of(b)) else "Int"
         self.sorts_used.add(sort)
         x, y = _as(a, sort), _as(b, sort)
@@ -141,6 +147,21 @@ class SymbolicAlgebra:
         if op == "!=":
             return self._share(f"(not (= {x} {y}))")
         return self._share(f"({op} {x} {y})")
+
+    def _split(self, op: str, a: Any, b: Any) -> Any:
+        """`max(x, y) <= c` as `x <= c & y <= c`, `c <= max(x, y)` as `c <= x | c <= y`, and
+        likewise for min and the other directions; None when neither side is a min or max."""
+        upward = op in ("<", "<=")
+        for side, other, left in ((a, b, True), (b, a, False)):
+            if isinstance(side, Num) and side.split is not None:
+                kind, x, y = side.split
+                # "side below other" needs both operands below for max, one for min
+                below = upward == left
+                both = (kind == "max") == below
+                links = [self.rel(op, x, other) if left else self.rel(op, other, x),
+                         self.rel(op, y, other) if left else self.rel(op, other, y)]
+                return self.and_(links) if both else self.or_(links)
+        return None
 
     def arith(self, op: str, args: list[Any]) -> Any:
         if not any(isinstance(a, Num) for a in args):
@@ -154,7 +175,8 @@ class SymbolicAlgebra:
             return Num(f"(ite (>= {texts[0]} {_number(0, sort)}) {texts[0]} (- {texts[0]}))", sort)
         if op in ("min", "max"):
             cmp = "<=" if op == "min" else ">="
-            return Num(f"(ite ({cmp} {texts[0]} {texts[1]}) {texts[0]} {texts[1]})", sort)
+            return Num(f"(ite ({cmp} {texts[0]} {texts[1]}) {texts[0]} {texts[1]})", sort,
+                       (op, args[0], args[1]))
         symbol_of = {"add": "+", "sub": "-", "mul": "*", "div": "/"}[op]
         return Num(f"({symbol_of} {texts[0]} {texts[1]})", sort)
 

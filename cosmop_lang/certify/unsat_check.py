@@ -11,7 +11,6 @@ answer within the time given) or `no second solver`; a sat answer is a disagreem
 
 from __future__ import annotations
 
-import time
 from collections.abc import Iterable
 from fractions import Fraction
 from typing import Any
@@ -79,21 +78,27 @@ def check_unsat(modules: list[P.Module], scene: Scene | None, consts: dict[str, 
                        answered_by or ", ".join(exclude))
 
 
-def solve_plain(prog: SourceProgram, encoding: PlainEncoding, bound: int, checker: str,
-                timeout: float | None, answered_by: str) -> str:
+def plain_answer(prog: SourceProgram, encoding: PlainEncoding, bound: int, checker: str,
+                 timeout: float | None) -> tuple[str, dict[tuple[str, tuple[str, ...]], list[Any]]]:
+    """The status of the plain encoding on backend `checker`, with the trace of a sat model."""
     from ..backends.registry import get_backend
 
-    deadline = time.perf_counter()
     with get_backend(checker).open(encoding.logic) as session:
         session.add(encoding.declarations, encoding.body)  # type: ignore[arg-type]
-        left = None if timeout is None else max(0.001, timeout - (time.perf_counter() - deadline))
-        result = session.check((), left)
-        if result.status == "unsat":
-            return f"checked:{checker}"
+        result = session.check((), timeout)
         if result.status != "sat":
-            return "timeout"
+            return result.status, {}
         model = session.values(encoding.declarations)  # type: ignore[arg-type]
-    values = _trace_values(prog, model, bound)
+    return "sat", _trace_values(prog, model, bound)
+
+
+def solve_plain(prog: SourceProgram, encoding: PlainEncoding, bound: int, checker: str,
+                timeout: float | None, answered_by: str) -> str:
+    status, values = plain_answer(prog, encoding, bound, checker, timeout)
+    if status == "unsat":
+        return f"checked:{checker}"
+    if status != "sat":
+        return "timeout"
     from .source_eval import certify_source
 
     try:
