@@ -526,3 +526,88 @@ def random_mutation(seed: int) -> str:
 def mutated_specs() -> st.SearchStrategy[str]:
     """Spec texts broken by random edits (most are invalid, some still valid)."""
     return st.builds(random_mutation, SEEDS)
+
+
+# ---- asymmetric quantifier specs (issue 12) ----
+QUANTIFIER_DEFS = (
+    # two element parameters that are not interchangeable, and formulas as parameters
+    "def held(x, y) := f[x] & !f[y]",
+    "def soon(x) := F f[x]",
+    "def first(x, phi) := phi & (x == a)",
+)
+
+
+@dataclass
+class _QuantGen:
+    """Boolean formulas whose quantifiers meet elements that differ: `f[a]` beside `f[j]`,
+    `j == b`, a definition with two element parameters, literal subsets, nested quantifiers,
+    quantifiers under temporal operators and temporal operators under quantifiers."""
+
+    rng: random.Random
+    elements: tuple[str, ...]
+    has_p: bool
+    counter: list[int] = field(default_factory=lambda: [0])
+
+    def pick(self, options: Any) -> Any:
+        return self.rng.choice(list(options))
+
+    def element(self, env: list[str]) -> str:
+        return self.pick(env + list(self.elements)) if env and self.rng.random() < 0.7 \
+            else self.pick(self.elements)
+
+    def leaf(self, env: list[str]) -> str:
+        options = ["f"] * 4 + ["held", "soon"] + (["eq"] * 2 if env else []) + ["const"]
+        options += ["p"] * 2 if self.has_p else []
+        kind = self.pick(options)
+        if kind == "f":
+            return f"f[{self.element(env)}]"
+        if kind == "p":
+            return "p"
+        if kind == "held":
+            return f"held({self.element(env)}, {self.element(env)})"
+        if kind == "soon":
+            return f"soon({self.element(env)})"
+        if kind == "eq":
+            return f"({self.pick(env)} {self.pick(('==', '!='))} {self.element(env)})"
+        return self.pick(("true", "false"))
+
+    def formula(self, depth: int, env: list[str]) -> str:
+        if depth <= 0 or self.rng.random() < 0.15:
+            return self.leaf(env)
+        kind = self.pick(["quant"] * 4 + ["unary"] * 3 + ["binary"] * 3 + ["first"])
+        if kind == "quant":
+            quant = self.pick(("forall", "exists"))
+            bindings, inner = [], list(env)
+            for _ in range(1 + int(self.rng.random() < 0.3)):
+                self.counter[0] += 1
+                var = f"j{self.counter[0]}"
+                if self.rng.random() < 0.3:
+                    chosen = [e for e in self.elements if self.rng.random() < 0.6]
+                    bindings.append(f"{var} in {{{', '.join(chosen)}}}")
+                else:
+                    bindings.append(f"{var} in Items")
+                inner.append(var)
+            return f"({quant} {', '.join(bindings)}: {self.formula(depth - 1, inner)})"
+        if kind == "unary":
+            op = self.pick(("!", "X", "wX", "Y", "Z", "F", "G", "O", "H"))
+            return f"({op} {self.formula(depth - 1, env)})"
+        if kind == "first":
+            return f"first({self.element(env)}, {self.formula(depth - 1, env)})"
+        op = self.pick(("&", "|", "->", "<->", "U", "S", "R", "W", "M", "T"))
+        return f"({self.formula(depth - 1, env)} {op} {self.formula(depth - 1, env)})"
+
+
+def random_quantifier_spec(seed: int, depth: int) -> str:
+    """A Boolean spec of at most three variable instances with asymmetric quantifiers."""
+    rng = random.Random(seed)
+    has_p = rng.random() < 0.4
+    elements = ("a", "b") if has_p else ("a", "b", "c")
+    lines = [f"set Items = {{{', '.join(elements)}}}", "var f[Items]: bool"]
+    lines += ["var p: bool"] if has_p else []
+    body = _QuantGen(rng, elements, has_p).formula(depth, [])
+    return "\n".join(lines + list(QUANTIFIER_DEFS)) + f"\nspec {body}\n"
+
+
+def quantifier_specs(max_depth: int = 4) -> st.SearchStrategy[str]:
+    """Random Boolean specs whose quantifiers meet elements that differ (see `_QuantGen`)."""
+    return st.builds(random_quantifier_spec, SEEDS, st.integers(1, max_depth))

@@ -21,7 +21,7 @@ from ..deep import deep
 from ..errors import CertificationError
 from ..ir import program as P
 from ..scene.model import Scene
-from .source_program import ACTION, SourceProgram, read_program
+from .source_program import ACTION, ACTION_ENUM, Piece, SourceProgram, read_program
 from .source_semantics import Interpreter
 
 Key = tuple[str, tuple[str, ...]]
@@ -114,6 +114,22 @@ def certify_source(modules: list[P.Module], scene: Scene | None, consts: dict[st
     `values` maps (variable, index) to its values at 0..bound (enums as member names)."""
     prog = read_program(modules, scene, consts)
     numeric = trace_values(prog, values, bound)
+    failed = first_violation(prog, numeric, bound)
+    if failed is not None:
+        piece, k = failed
+        where = piece.span.location() if piece.span is not None else "?"
+        raise CertificationError(
+            f"certification failed: the solver's model violates {piece.label} ({where}) "
+            f"at instant {k}, judged from the source program; this is a bug in "
+            "cosmop-lang, please report it with the input files", piece.span)
+    return prog
+
+
+def first_violation(prog: SourceProgram, numeric: dict[Key, list[Any]], bound: int
+                    ) -> tuple[Piece, int] | None:
+    """The first piece (in program order) and instant the trace violates; None if none.
+
+    `numeric` holds the values with enums as member indices (see `trace_values`)."""
     interp = Interpreter(prog, bound, ConcreteAlgebra(numeric))
     actions = numeric.get((ACTION, ()))
     for piece in prog.pieces:
@@ -126,18 +142,14 @@ def certify_source(modules: list[P.Module], scene: Scene | None, consts: dict[st
             instants = [0]
         elif piece.instance is not None:
             assert actions is not None
-            index = prog.enums["Action"].index(piece.instance.member)
+            index = prog.enums[ACTION_ENUM].index(piece.instance.member)
             instants = [k for k in range(bound) if actions[k] == index]
         else:
             instants = list(range(bound))
         for k in instants:
             if not rows[k]:
-                where = piece.span.location() if piece.span is not None else "?"
-                raise CertificationError(
-                    f"certification failed: the solver's model violates {piece.label} ({where}) "
-                    f"at instant {k}, judged from the source program; this is a bug in "
-                    "cosmop-lang, please report it with the input files", piece.span)
-    return prog
+                return piece, k
+    return None
 
 
 def derive_plan(prog: SourceProgram, values: dict[Key, list[Any]], bound: int
