@@ -23,7 +23,7 @@ from .errors import CertificationError
 
 MODES = ("auto", "none", "sat", "all")
 #: the default rule checks an unsat answer when `encoding_size` is at most this (see the docs)
-AUTO_LIMIT = 20_000
+AUTO_LIMIT = 4_000
 DEFAULT_TIMEOUT = 60.0
 #: statuses from weakest to strongest, for the summary of several bounds
 _STRENGTH = ("skipped", "no second solver", "timeout", "checked")

@@ -219,11 +219,11 @@ def test_every_unsat_bound_of_the_search_is_checked(lamps: Path) -> None:
 def test_the_default_rule_skips_a_large_problem_and_all_forces_the_check(tmp_path: Path) -> None:
     from cosmop_lang.verify import AUTO_LIMIT
 
-    # 200 instances x 101 instants x 1 piece is over the limit; it is unsat at once
+    # n instances x 101 instants x 1 piece is just over the limit; it is unsat at once
+    n = AUTO_LIMIT // 101 + 1
     spec = tmp_path / "big.cltl"
-    spec.write_text("set Many = {" + ", ".join(f"e{i}" for i in range(200)) + "}\n"
+    spec.write_text("set Many = {" + ", ".join(f"e{i}" for i in range(n)) + "}\n"
                     "var v[Many]: int\nspec v[e0] > v[e0]\n", encoding="utf-8")
-    assert 200 * 101 > AUTO_LIMIT
     code, data = _json(spec, "--bound", "100")
     assert code == 1 and data["verified"]["unsat"] == "skipped"
     code, data = _json(spec, "--bound", "100", "--verify", "all")
