@@ -15,6 +15,7 @@ benchmarks/import_graph.py):
   base: source, errors, exitcodes, deep, procs, resources, outputs
   ir: ir
   front: syntax, scene, examples
+  files: imports
   names: checks
   expand: passes
   lower: temporal, smt

@@ -127,19 +127,21 @@ def _loaded(spec: Any, text: str | None, scene: Any, consts: Any) -> Loaded:
 def request_for(bound: int | str | None = None, *, min_bound: int | None = None,
                 max_bound: int | None = None, backend: str | None = None,
                 timeout: float | None = None, explain: bool = False,
-                max_terms: int = MAX_TERMS) -> SolveRequest:
+                max_terms: int = MAX_TERMS, verify: str = "sat",
+                verify_timeout: float | None = 60.0) -> SolveRequest:
     """The `SolveRequest` of the API's (and the CLI's) solve options."""
+    checks = {"verify": verify, "verify_timeout": verify_timeout}
     if bound == "auto":
         low = AUTO_RANGE[0] if min_bound is None else min_bound
         high = AUTO_RANGE[1] if max_bound is None else max_bound
         return SolveRequest(search=(low, high), backend=backend, timeout=timeout,
-                            explain=explain, max_terms=max_terms)
+                            explain=explain, max_terms=max_terms, **checks)
     if isinstance(bound, str):
         raise UsageError(f"the bound is a whole number or 'auto', not {bound!r}")
     if min_bound is not None or max_bound is not None:
         raise UsageError("min_bound and max_bound apply to bound='auto' only")
     return SolveRequest(bound=bound, backend=backend, timeout=timeout, explain=explain,
-                        max_terms=max_terms)
+                        max_terms=max_terms, **checks)
 
 
 def solve(spec: Any = None, *, text: str | None = None, scene: str | Path | Scene | None = None,

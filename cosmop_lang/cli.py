@@ -289,7 +289,7 @@ FormatOpt = typer.Option(Format.text, "--format", "-f", help="text or json")
 
 def _request(bound: str | None, min_bound: int | None, max_bound: int | None,
              backend: str | None, timeout: float | None, max_terms: int | None,
-             explain: bool = False):
+             explain: bool = False, verify: str = "sat", verify_timeout: float = 60.0):
     """The solve request of the shared solve options (checked before anything is solved)."""
     from .api import request_for
     from .pipeline.encoding import MAX_TERMS
@@ -301,9 +301,15 @@ def _request(bound: str | None, min_bound: int | None, max_bound: int | None,
     if k != "auto" and (min_bound is not None or max_bound is not None):
         _err("warning: --min-bound and --max-bound apply to --bound auto only: ignored")
         min_bound = max_bound = None
+    if verify not in ("auto", "none", "sat", "all"):
+        raise UsageError(f"--verify takes auto, none, sat or all, not {verify!r}")
+    if not verify_timeout > 0:
+        raise UsageError("--verify-timeout must be a positive number of seconds, not "
+                         f"{verify_timeout}")
     return request_for(k, min_bound=min_bound, max_bound=max_bound, backend=backend,
                        timeout=timeout, explain=explain,
-                       max_terms=MAX_TERMS if max_terms is None else max_terms)
+                       max_terms=MAX_TERMS if max_terms is None else max_terms,
+                       verify=verify, verify_timeout=verify_timeout)
 
 
 @app.command()
@@ -371,6 +377,10 @@ def solve(
                                           help="draw the plan (.png or .svg)"),
     const: list[str] | None = ConstOpt,
     max_terms: int | None = MaxTermsOpt,
+    verify: str = typer.Option(
+        "auto", "--verify", help="check answers: auto (sat; unsat when small), none, sat, all"),
+    verify_timeout: float = typer.Option(60.0, "--verify-timeout",
+                                         help="seconds per check of an unsat answer"),
 ) -> None:
     """Solve within bound K and print the certified trace (and plan, with primitives).
     Exit 0 sat, 1 unsat, 3 unknown or timeout."""
@@ -378,7 +388,8 @@ def solve(
     def body() -> int:
         from .api import solve as solve_spec
 
-        request = _request(bound, min_bound, max_bound, backend, timeout, max_terms, explain)
+        request = _request(bound, min_bound, max_bound, backend, timeout, max_terms, explain,
+                           verify, verify_timeout)
         from . import api  # noqa: F401 - imported first: `parse_s` times the loading only
         from .pipeline import solve as _solve  # noqa: F401
         from .scene import load  # noqa: F401

@@ -28,7 +28,7 @@ def _drop_last_element(monkeypatch: pytest.MonkeyPatch) -> None:
     """`exists j in S:` skips the set's last element (the bug of the issue's experiment)."""
     def quantifier(self, node, env):
         if node.op == "exists":
-            from cosmop_lang.check.symbols import resolve_set
+            from cosmop_lang.checks.symbols import resolve_set
 
             def shorter(table, ref):
                 info = resolve_set(table, ref)

@@ -27,7 +27,7 @@ from cosmop_lang.certify.source_eval import (
 )
 from cosmop_lang.certify.source_program import read_program
 from cosmop_lang.certify.unsat_check import check_unsat, second_solver, solver_family
-from cosmop_lang.compiler import load_program, program_scene, solve
+from cosmop_lang.compiler import load_program, solve
 from cosmop_lang.errors import CertificationError
 from cosmop_lang.model.plan import extract_plan
 from cosmop_lang.scene.load import load_scene
@@ -52,7 +52,7 @@ def _solved(source, scene=None, bound=None, consts=None):
     program = load_program(source, scene, consts)
     outcome = solve(program, bound)
     assert outcome.status == "sat"
-    return program, outcome.trace
+    return program, outcome.states
 
 
 def test_the_clean_up_trace_is_certified_from_the_source_and_its_plan_matches() -> None:
@@ -175,7 +175,7 @@ def test_an_unsat_claim_on_a_satisfiable_bound_is_a_disagreement_naming_both_ans
 def test_the_unsat_check_of_clean_up_below_its_bound_agrees() -> None:
     scene = load_scene(CLEANUP / "scene.toml")
     program = load_program(Source.from_file(CLEANUP / "task.cltl"), scene)
-    assert check_unsat(program.modules, program_scene(program), {}, 20, ["z3"], 120) == \
+    assert check_unsat(program.modules, program.scene, {}, 20, ["z3"], 120) == \
         "checked:yices"
 
 
@@ -217,7 +217,7 @@ def test_every_unsat_bound_of_the_search_is_checked(lamps: Path) -> None:
 
 
 def test_the_default_rule_skips_a_large_problem_and_all_forces_the_check(tmp_path: Path) -> None:
-    from cosmop_lang.verify import AUTO_LIMIT
+    from cosmop_lang.pipeline.verify import AUTO_LIMIT
 
     # n instances x 101 instants x 1 piece is just over the limit; it is unsat at once
     n = AUTO_LIMIT // 101 + 1

@@ -2,6 +2,8 @@
 
 The evaluator (`certify.evaluate`) reads the semantics, never the encoding; this driver checks
 that enum values are members, then asks it for each constraint at the instants it must hold.
+Then the trace is judged again from the parsed source (`certify.source_eval`), which also
+covers the expansion (definitions, quantifiers, scene fields, constants, primitives).
 """
 
 from __future__ import annotations
@@ -38,3 +40,13 @@ def certify(program: Program, trace: Trace) -> None:
                     f"({c.span.location() if c.span else program.source.name}) at instant {k}; "
                     "this is a bug in cosmop-lang, please report it with the input files",
                     c.span)
+    certify_from_source(program, trace)
+
+
+def certify_from_source(program: Program, trace: Trace) -> None:
+    """Judge the trace by the semantics read from the parsed source (`certify.source_eval`),
+    independently of the expansion and the encoding; raise if a piece fails."""
+    from .source_eval import certify_source
+
+    certify_source(program.modules, program.scene, program.overrides, trace.values,
+                   trace.bound)

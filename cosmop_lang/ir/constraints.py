@@ -45,6 +45,9 @@ class Program:
     constants: dict[str, Fraction | None] = field(default_factory=dict)
     #: conjunctions made by `forall`: id -> [(label "o = o1", instance body)]
     quantified: dict[int, list[tuple[str, Node]]] = field(default_factory=dict)
+    #: the parsed file and its imports as written (`ir.program.Module`s), what the certifier
+    #: of the source (`certify.source_eval`) reads
+    modules: list[Any] = field(default_factory=list)
 
     @property
     def scene(self) -> Any:

@@ -61,7 +61,7 @@ def load_program(source: Source | str | Path, scene: Scene | dict[str, Scene] | 
         default_bound = check_bound(expander.constant(table.bound.value, "the bound"),
                                     table.bound.value.span)
     return Program(source, table, constraints, default_bound, expander.types,
-                   dict(expander.overrides), constants, expander.quantified)
+                   dict(expander.overrides), constants, expander.quantified, modules)
 
 
 def check_bound(value: Any, span: Span | None = None) -> int:

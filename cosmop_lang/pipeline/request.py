@@ -46,6 +46,11 @@ class SolveRequest:
     max_terms: int = MAX_TERMS
     #: on unsat, a minimal core of the program's pieces (`Explanation`)
     explain: bool = False
+    #: which answers to check besides certifying sat ones (`pipeline.verify`): "sat" (none),
+    #: "none" (the same), "all" (every unsat bound), "auto" (unsat bounds of small programs)
+    verify: str = "sat"
+    #: seconds per check of an unsat bound
+    verify_timeout: float | None = 60.0
 
 
 @dataclass
@@ -107,6 +112,8 @@ class SolveResult:
     explanation: Explanation | None = None
     warnings: list[str] = field(default_factory=list)
     program: Program | None = field(default=None, repr=False)
+    #: what was checked: {"sat": "certified"[, "unsat": "checked:z3" | "skipped" | ...]}
+    verified: dict[str, str] | None = None
 
     @property
     def exit_code(self) -> int:
@@ -132,6 +139,8 @@ class SolveResult:
             data["search"] = self.search
         if self.winner:
             data["winner"] = self.winner
+        if self.verified is not None:
+            data["verified"] = self.verified
         if self.states is not None:
             data["trace"] = self.states.to_json()
         if self.plan is not None:

@@ -40,6 +40,9 @@ def solve(program: Program, request: SolveRequest | None = None) -> SolveResult:
         result.explanation = explain(program, result.bound, backend,
                                      normalize_timeout(request.timeout), request.max_terms)
         result.timings["explain_s"] = time.perf_counter() - start
+    from .verify import verify_result
+
+    verify_result(program, request, result)
     return result
 
 
