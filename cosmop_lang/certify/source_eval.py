@@ -70,6 +70,33 @@ class ConcreteAlgebra:
     def ite(self, c: Any, a: Any, b: Any) -> Any:
         return a if c else b
 
+    def until(self, phi: list[Any], psi: list[Any]) -> list[bool]:
+        """φ U ψ at k by its definition, read through the first witness: if some i ≥ k has ψ
+        with φ on [k, i), the first i ≥ k with ψ has too, so φ U ψ holds at k exactly when
+        that i exists and no j in [k, i) lacks φ (linear in K instead of quadratic)."""
+        K = len(psi) - 1
+        out = [False] * (K + 1)
+        first_psi = first_gap = None  # the first i >= k with ψ, and with ¬φ
+        for k in range(K, -1, -1):
+            if psi[k]:
+                first_psi = k
+            if not phi[k]:
+                first_gap = k
+            out[k] = first_psi is not None and (first_gap is None or first_psi <= first_gap)
+        return out
+
+    def since(self, phi: list[Any], psi: list[Any]) -> list[bool]:
+        """φ S ψ at k: the same reading, mirrored (the last i ≤ k with ψ, φ on (i, k])."""
+        out = [False] * len(psi)
+        last_psi = last_gap = None
+        for k in range(len(psi)):
+            if psi[k]:
+                last_psi = k
+            if not phi[k]:
+                last_gap = k
+            out[k] = last_psi is not None and (last_gap is None or last_psi >= last_gap)
+        return out
+
 
 def trace_values(prog: SourceProgram, values: dict[Key, list[Any]], bound: int
                  ) -> dict[Key, list[Any]]:

@@ -49,6 +49,33 @@ class Algebra(Protocol):
     def rel(self, op: str, a: Any, b: Any) -> Any: ...
     def arith(self, op: str, args: list[Any]) -> Any: ...
     def ite(self, c: Any, a: Any, b: Any) -> Any: ...
+    def until(self, phi: list[Any], psi: list[Any]) -> list[Any]: ...
+    def since(self, phi: list[Any], psi: list[Any]) -> list[Any]: ...
+
+
+def until_by_definition(alg: Algebra, phi: list[Any], psi: list[Any]) -> list[Any]:
+    """φ U ψ at each k, unrolled from the definition: ψ at some i in [k, K] and φ at every j
+    in [k, i) (a disjunction over i, each with its conjunction of φ)"""
+    K, out = len(psi) - 1, []
+    for k in range(K + 1):
+        held, options = True, []
+        for i in range(k, K + 1):
+            options.append(alg.and_([held, psi[i]]))
+            held = alg.and_([held, phi[i]])
+        out.append(alg.or_(options))
+    return out
+
+
+def since_by_definition(alg: Algebra, phi: list[Any], psi: list[Any]) -> list[Any]:
+    """φ S ψ at each k: ψ at some i in [0, k] and φ at every j in (i, k]."""
+    out = []
+    for k in range(len(psi)):
+        held, options = True, []
+        for i in range(k, -1, -1):
+            options.append(alg.and_([held, psi[i]]))
+            held = alg.and_([held, phi[i]])
+        out.append(alg.or_(options))
+    return out
 
 
 @dataclass(frozen=True)
@@ -335,25 +362,11 @@ class Interpreter:
     # ---- temporal operators, from their definitions (§7) ----
     def _until(self, phi: list[Any], psi: list[Any]) -> list[Any]:
         """φ U ψ at k: ψ at some i in [k, K] and φ at every j in [k, i)."""
-        alg, out = self.alg, []
-        for k in self._instants():
-            held, options = True, []
-            for i in range(k, self.K + 1):
-                options.append(alg.and_([held, psi[i]]))
-                held = alg.and_([held, phi[i]])
-            out.append(alg.or_(options))
-        return out
+        return self.alg.until(phi, psi)
 
     def _since(self, phi: list[Any], psi: list[Any]) -> list[Any]:
         """φ S ψ at k: ψ at some i in [0, k] and φ at every j in (i, k]."""
-        alg, out = self.alg, []
-        for k in self._instants():
-            held, options = True, []
-            for i in range(k, -1, -1):
-                options.append(alg.and_([held, psi[i]]))
-                held = alg.and_([held, phi[i]])
-            out.append(alg.or_(options))
-        return out
+        return self.alg.since(phi, psi)
 
     def _neg(self, row: list[Any]) -> list[Any]:
         return [self.alg.not_(x) for x in row]
@@ -467,4 +480,5 @@ _RULES: dict[str, Callable[[Interpreter, Node, dict[str, Any]], Any]] = {
     **{op: Interpreter.r_arith for op in ("neg", "add", "sub", "mul", "div")},
 }
 
-__all__ = ["ACTION_ENUM", "FRow", "Interpreter", "TRow", "Thunk"]
+__all__ = ["ACTION_ENUM", "FRow", "Interpreter", "TRow", "Thunk", "since_by_definition",
+           "until_by_definition"]

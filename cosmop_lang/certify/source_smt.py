@@ -20,9 +20,22 @@ from ..deep import deep
 from ..ir import program as P
 from ..scene.model import Scene
 from .source_program import ACTION, ACTION_ENUM, SourceProgram, read_program
-from .source_semantics import _FOLD, _REL, Interpreter
+from .source_semantics import (
+    _FOLD,
+    _REL,
+    Interpreter,
+    since_by_definition,
+    until_by_definition,
+)
 
 Key = tuple[str, tuple[str, ...]]
+#: the plain encoding gives up past this many shared terms (the unrolled U and S are quadratic
+#: in K): the check is then reported as skipped
+MAX_SHARED = 2_000_000
+
+
+class EncodingTooLarge(Exception):
+    """The plain encoding would hold more than `MAX_SHARED` terms."""
 
 
 @dataclass(frozen=True)
@@ -77,6 +90,8 @@ class SymbolicAlgebra:
     def _share(self, text: str) -> str:
         name = self._shared.get(text)
         if name is None:
+            if len(self._shared) >= MAX_SHARED:
+                raise EncodingTooLarge(f"the plain encoding needs more than {MAX_SHARED} terms")
             name = f"_c{len(self._shared) + 1}"
             self._shared[text] = name
             self.defines.append(f"(define-fun {name} () Bool {text})\n")
@@ -179,6 +194,12 @@ class SymbolicAlgebra:
                        (op, args[0], args[1]))
         symbol_of = {"add": "+", "sub": "-", "mul": "*", "div": "/"}[op]
         return Num(f"({symbol_of} {texts[0]} {texts[1]})", sort)
+
+    def until(self, phi: list[Any], psi: list[Any]) -> list[Any]:
+        return until_by_definition(self, phi, psi)
+
+    def since(self, phi: list[Any], psi: list[Any]) -> list[Any]:
+        return since_by_definition(self, phi, psi)
 
     def ite(self, c: Any, a: Any, b: Any) -> Any:
         if isinstance(c, bool):

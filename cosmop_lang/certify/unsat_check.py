@@ -19,7 +19,7 @@ from ..errors import CertificationError
 from ..ir import program as P
 from ..scene.model import Scene
 from .source_program import SourceProgram, read_program
-from .source_smt import PlainEncoding, encode_program, symbol
+from .source_smt import EncodingTooLarge, PlainEncoding, encode_program, symbol
 
 #: the second solvers, fastest first (docs/benchmarks.md: yices, then z3, then cvc5)
 PREFERENCE = ("yices", "z3", "cvc5")
@@ -73,7 +73,10 @@ def check_unsat(modules: list[P.Module], scene: Scene | None, consts: dict[str, 
     if checker is None:
         return "no second solver"
     prog = read_program(modules, scene, consts)
-    encoding = run_deep(encode_program, prog, bound)
+    try:
+        encoding = run_deep(encode_program, prog, bound)
+    except EncodingTooLarge:
+        return "skipped"  # only with --verify all on a long bound: see source_smt.MAX_SHARED
     return solve_plain(prog, encoding, bound, checker, timeout,
                        answered_by or ", ".join(exclude))
 
