@@ -39,8 +39,8 @@ MUTATIONS = {
     "exists skips the last element": (
         "cosmop_lang/passes/expand.py",
         "            domains.append([self.element(e) for e in info.elements])",
-        "            elems = info.elements[:-1] if node.op == 'exists' else info.elements\n"
-        "            domains.append([self.element(e) for e in elems])"),
+        ("            elems = info.elements[:-1] if node.op == 'exists' else info.elements\n"
+         "            domains.append([self.element(e) for e in elems])")),
     "boxes one unit too tight": ("cosmop_lang/temporal/reach.py",
                                  '        out.append(f"(<= {sym} {num_text(hi, real)})")',
                                  '        out.append(f"(<= {sym} {num_text(hi - 1, real)})")'),

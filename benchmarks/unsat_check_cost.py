@@ -21,8 +21,8 @@ from cosmop_lang.certify.source_smt import encode_program
 from cosmop_lang.certify.unsat_check import encoding_size
 from cosmop_lang.compiler import compile_problem, load_program, solve
 from cosmop_lang.deep import run_deep
-from cosmop_lang.scene.load import load_scene
 from cosmop_lang.examples import write_rooms
+from cosmop_lang.scene.load import load_scene
 from cosmop_lang.scene.rooms import rooms_grid
 from cosmop_lang.source import Source
 

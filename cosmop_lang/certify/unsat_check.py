@@ -29,8 +29,7 @@ def solver_family(name: str) -> str:
     """The solver behind a backend name: `pysmt:z3` and `smtlib:z3 -in` are both z3."""
     name = name.strip()
     for prefix in ("pysmt:", "smtlib:"):
-        if name.startswith(prefix):
-            name = name[len(prefix):]
+        name = name.removeprefix(prefix)
     word = name.split()[0] if name.split() else name
     word = word.rsplit("/", 1)[-1]
     if word.startswith("yices"):
