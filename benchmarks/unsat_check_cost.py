@@ -20,7 +20,6 @@ from cosmop_lang.certify.source_program import read_program
 from cosmop_lang.certify.source_smt import encode_program
 from cosmop_lang.certify.unsat_check import encoding_size
 from cosmop_lang.compiler import compile_problem, load_program, solve
-from cosmop_lang.deep import run_deep
 from cosmop_lang.examples import write_rooms
 from cosmop_lang.scene.load import load_scene
 from cosmop_lang.scene.rooms import rooms_grid
@@ -43,7 +42,7 @@ def measure(label: str, spec: Path, scene: Path, K: int, timeout: float) -> str:
     compiled = compile_problem(program, K, invariants=False)
     (no_inv, _), no_inv_s = timed(lambda: get_backend("yices").solve(compiled.problem, timeout))
     prog = read_program(program.modules, program.scene, {})
-    enc, enc_s = timed(lambda: run_deep(encode_program, prog, K))
+    enc, enc_s = timed(lambda: encode_program(prog, K))
     cells = []
     for name in ("z3", "yices"):
         def run(name=name):

@@ -230,7 +230,9 @@ def encode(modules: list[P.Module], scene: Scene | None, consts: dict[str, Any] 
     return encode_program(prog, bound)
 
 
+@deep
 def encode_program(prog: SourceProgram, bound: int) -> PlainEncoding:
+    """The plain encoding of a program already read (`source_program.read_program`)."""
     alg = SymbolicAlgebra(prog)
     interp = Interpreter(prog, bound, alg)
     asserts: list[str] = []

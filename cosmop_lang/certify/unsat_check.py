@@ -65,15 +65,13 @@ def check_unsat(modules: list[P.Module], scene: Scene | None, consts: dict[str, 
                 bound: int, exclude: Iterable[str], timeout: float | None = None,
                 answered_by: str = "") -> str:
     """Re-decide an unsat answer for bound `bound` independently (see the module docstring)."""
-    from ..deep import run_deep
-
     exclude = list(exclude)
     checker = second_solver(exclude)
     if checker is None:
         return "no second solver"
     prog = read_program(modules, scene, consts)
     try:
-        encoding = run_deep(encode_program, prog, bound)
+        encoding = encode_program(prog, bound)
     except EncodingTooLarge:
         return "skipped"  # only with --verify all on a long bound: see source_smt.MAX_SHARED
     return solve_plain(prog, encoding, bound, checker, timeout,
