@@ -148,15 +148,19 @@ def solve(spec: Any = None, *, text: str | None = None, scene: str | Path | Scen
           consts: dict[str, Any] | None = None, bound: int | str | None = None,
           min_bound: int | None = None, max_bound: int | None = None,
           backend: str | None = None, timeout: float | None = None, explain: bool = False,
-          max_terms: int = MAX_TERMS) -> SolveResult:
+          max_terms: int = MAX_TERMS, verify: str = "auto",
+          verify_timeout: float | None = 60.0) -> SolveResult:
     """Solve a spec: at `bound` (default: the spec's `bound` line), or with `bound="auto"` the
     smallest bound in `min_bound..max_bound` (0..100) that has a trace. A sat answer is
-    certified and, for a spec with primitives, carries its plan."""
+    certified and, for a spec with primitives, carries its plan. `verify` as `cosmopc solve
+    --verify`: "auto" (the default) also checks an unsat answer of a small problem on an
+    independent path, "all" every unsat answer, "sat"/"none" none."""
     from .pipeline.solve import solve as solve_request
 
     loaded = _loaded(spec, text, scene, consts)
     request = request_for(bound, min_bound=min_bound, max_bound=max_bound, backend=backend,
-                          timeout=timeout, explain=explain, max_terms=max_terms)
+                          timeout=timeout, explain=explain, max_terms=max_terms, verify=verify,
+                          verify_timeout=verify_timeout)
     result = solve_request(loaded.program, request)
     if loaded.load_s:
         result.timings = {"parse_s": loaded.load_s, **result.timings}
