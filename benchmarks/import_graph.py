@@ -1,6 +1,6 @@
 """The import graph between the parts of `cosmop_lang` (its subpackages and top-level modules).
 
-    python benchmarks/import_graph.py [--edges]
+    python benchmarks/import_graph.py [--edges] [--root PATH/cosmop_lang]
 
 Counts module-level, function-level and TYPE_CHECKING imports alike. Prints each part's imports
 with the layer order of the package docstring, every upward arrow (an import of a higher layer)
@@ -82,6 +82,9 @@ def cycles(graph: dict[str, set[str]]) -> list[tuple[str, str]]:
 
 
 def main() -> int:
+    global ROOT
+    if "--root" in sys.argv:
+        ROOT = Path(sys.argv[sys.argv.index("--root") + 1]).resolve()
     graph = edges()
     layers = layer_order()
     rank = {name: i for i, names in enumerate(layers) for name in names}
