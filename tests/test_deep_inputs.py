@@ -148,37 +148,3 @@ def test_a_bound_of_30000_compiles_within_1_5_gb(formula: str) -> None:
                          check=False, capture_output=True, text=True, timeout=300, env=env)
     assert run.returncode == 0, run.stderr[-500:]
     assert 0 < int(run.stdout) < 5_000_000
-
-
-def test_the_parser_skips_unit_reductions_and_gives_the_same_tree_and_spans() -> None:
-    """syntax/parser.py short-cuts the reductions through the precedence chain (a third of the
-    parse of a 100 kB line); the trees, and the positions spans are made of, are Lark's own."""
-    from lark import Lark, Tree
-
-    from cosmop_lang.resources import data_dir
-    from cosmop_lang.syntax.parser import grammar_parser
-
-    fast = grammar_parser()
-    short_cut = [c for c in fast.parser.parser.parser.callbacks.values()
-                 if getattr(c, "__qualname__", "").startswith("_unit_reduction")]
-    assert len(short_cut) >= 10
-    plain = Lark((data_dir("grammar") / "cltl.lark").read_text(encoding="utf-8"),
-                 parser="lalr", propagate_positions=True, maybe_placeholders=True)
-
-    def shape(tree: Tree) -> list:
-        out, todo = [], [tree]
-        while todo:
-            t = todo.pop()
-            if isinstance(t, Tree):
-                m = t.meta
-                out.append((t.data, getattr(m, "start_pos", None), getattr(m, "end_pos", None)))
-                todo.extend(t.children)
-            else:
-                out.append(repr(t))
-        return out
-
-    for path in [*(ROOT / "stdlib").glob("*.cltl"), *(ROOT / "examples").rglob("*.cltl")]:
-        text = path.read_text(encoding="utf-8")
-        assert shape(fast.parse(text)) == shape(plain.parse(text)), path
-    text = HEADER + "spec " + " & ".join(f"(-c + {i} * d > 0 | !(p U q))" for i in range(50))
-    assert shape(fast.parse(text)) == shape(plain.parse(text))

@@ -57,7 +57,8 @@ SYNTAX = [
                "unterminated block comment `/*`"),
     error_case("an-unterminated-block-comment-after-code", "var p: bool\nspec p & /* open",
                2, 10, "unterminated block comment `/*`"),
-    error_case("a-double-ampersand", "var p: bool\nspec p && p", 2, 9, "unexpected `&`"),
+    error_case("a-double-ampersand", "var p: bool\nspec p && p", 2, 8,
+               "`&&` is not cosmop-lang syntax"),
     error_case("a-single-equals-sign", "var c: int\nspec c = 1", 2, 8, "unexpected `=`"),
     error_case("a-name-cannot-start-with-a-digit", "var 1p: bool", 1, 5,
                "unexpected `1`; expected a name"),
@@ -294,6 +295,51 @@ def test_error_is_located_and_explained(tmp_path: Path, text: str, args: tuple[s
                                         line: int, col: int, fragment: str) -> None:
     result, path = located(text, tmp_path, *args)
     assert_error_at(result, path, line, col, fragment)
+
+
+# ---- spellings of other tools: the error names ours ----
+FOREIGN = [
+    pytest.param(text, line, col, spelling, ours, id=spelling)
+    for text, line, col, spelling, ours in [
+        ("var p: bool\nvar q: bool\nspec p && q", 3, 8, "&&", "`&` (or `and`)"),
+        ("var p: bool\nvar q: bool\nspec p || q", 3, 8, "||", "`|` (or `or`)"),
+        ("var p: bool\nvar q: bool\nspec p => q", 3, 8, "=>", "`->` (or `implies`)"),
+        ("var p: bool\nvar q: bool\nspec p <=> q", 3, 8, "<=>", "`<->` (or `iff`)"),
+        ("var p: bool\nspec [] p", 2, 6, "[]", "`G` (or `always`)"),
+        ("var p: bool\nspec G p & [ ] p", 2, 12, "[ ]", "`G` (or `always`)"),
+        ("var p: bool\nspec <> p", 2, 6, "<>", "`F` (or `eventually`)"),
+        ("var c: int\nspec c <> 0", 2, 8, "<>", "`!=`"),
+        ("var p: bool\nspec ~p", 2, 6, "~", "`!` (or `not`)"),
+        ("var p: bool\nspec Always p", 2, 6, "Always", "`G` (or `always`)"),
+        ("var p: bool\nspec Globally p", 2, 6, "Globally", "`G` (or `always`)"),
+        ("var p: bool\nspec Eventually p", 2, 6, "Eventually", "`F` (or `eventually`)"),
+        ("var p: bool\nvar q: bool\nspec p Until q", 3, 8, "Until", "`U` (or `until`)"),
+        ("var p: bool\nvar q: bool\nspec p untill q", 3, 8, "untill", "`U` (or `until`)"),
+    ]
+]
+
+
+@pytest.mark.parametrize("text, line, col, spelling, ours", FOREIGN)
+def test_a_spelling_of_another_tool_gets_a_hint_naming_ours(
+        tmp_path: Path, text: str, line: int, col: int, spelling: str, ours: str) -> None:
+    result, path = located(text, tmp_path)
+    assert_error_at(result, path, line, col, f"`{spelling}` is not cosmop-lang syntax")
+    caret, hint = result.stderr.splitlines()[2:4]
+    assert caret.strip() == "^" + "~" * (len(spelling) - 1)
+    assert hint.startswith(f"  hint: write {ours} for ")
+
+
+@pytest.mark.parametrize("word, ours", [("Always", "G"), ("Eventually", "F"), ("Until", "U")])
+def test_an_operator_word_of_another_tool_called_like_a_definition_gets_the_hint(
+        tmp_path: Path, word: str, ours: str) -> None:
+    result, path = located(f"var p: bool\nspec {word}(p)", tmp_path)
+    assert_error_at(result, path, 2, 6, f"unknown definition `{word}`")
+    assert result.stderr.splitlines()[3].startswith(f"  hint: write `{ours}`")
+
+
+def test_a_declared_name_like_always_is_still_told_the_operator(tmp_path: Path) -> None:
+    result, path = located("var Always: bool\nvar p: bool\nspec Always p", tmp_path)
+    assert_error_at(result, path, 3, 6, "`Always` is not cosmop-lang syntax")
 
 
 # ---- errors whose place or wording the grammar alone gets wrong (regression tests) ----

@@ -16,10 +16,10 @@ HERE = Path(__file__).resolve().parent
 if __name__ == "__main__":  # pragma: no cover - the update command
     sys.path[:0] = [str(HERE.parent), str(HERE)]
 
-from ast_dump import dump_corpus  # noqa: E402
-from strategies import random_core_spec, random_mutation  # noqa: E402
+from ast_dump import dump_corpus
+from strategies import random_core_spec, random_mutation
 
-from cosmop_lang.syntax.build import parse_module  # noqa: E402
+from cosmop_lang.syntax.build import parse_module
 
 GOLDEN = HERE / "golden" / "syntax" / "ast.txt"
 ROOT = HERE.parent

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 from ..errors import NameError_
 from ..ir.nodes import Node
+from ..syntax.foreign import foreign_word_hint
 from .symbols import SymbolTable, suggest
 
 _BUILTINS = {"min", "max", "abs", "ite"}
@@ -27,7 +28,7 @@ def check_definition_names(table: SymbolTable) -> None:
             if node.op == "call" and node.attr not in _BUILTINS and node.attr not in table.defs:
                 raise NameError_(
                     f"unknown definition `{node.attr}`{suggest(node.attr, list(table.defs))}",
-                    node.span)
+                    node.span, hint=foreign_word_hint(node.attr))
             if node.op in ("forall", "exists"):
                 scope = scope | {b.name for b in node.attr}
             if node.op == "field":

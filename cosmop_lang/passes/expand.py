@@ -22,6 +22,7 @@ from ..ir import program as P
 from ..ir.nodes import BINARY_TEMPORAL, UNARY_TEMPORAL, Interner, Node, walk_postorder
 from ..scene.model import Scene
 from ..source import Span
+from ..syntax.foreign import foreign_word_hint
 from ..syntax.numbers import MAX_DIGITS, too_large
 
 Value = Any  # a core Node, an Elem, or a Rec
@@ -251,7 +252,8 @@ class Expander:
             if name in self.table.vars or name in self.table.consts:
                 raise TypeError_(f"`{name}` is not a definition and cannot be called", node.span)
             raise NameError_(
-                f"unknown definition `{name}`{suggest(name, list(self.table.defs))}", node.span)
+                f"unknown definition `{name}`{suggest(name, list(self.table.defs))}", node.span,
+                hint=foreign_word_hint(name))
         want = len(d.params or ())
         if len(node.args) != want:
             raise TypeError_(

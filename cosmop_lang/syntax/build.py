@@ -1,22 +1,33 @@
-"""Lark parse tree to the surface AST: declarations (`ir.program`) holding expression `Node`s.
+"""Text to the surface AST: declarations (`ir.program`) holding expression `Node`s.
 
-The expression walk is iterative (an explicit stack), so parentheses nested thousands deep and
-100 kB lines are no problem; chains of `&` and `|` become one n-ary node. Reserved words used as
-names are rejected here, because Lark's contextual lexer would accept them where only a name fits.
+`AstBuilder` is a Lark `Transformer` with one method per rule of `grammar/cltl.lark`, embedded
+in the LALR parser: each method runs when its rule is reduced and gets the values already built
+for the rule's children (every token kept), so no parse tree is built and nothing recurses:
+parentheses nested 100,000 deep are no problem. A node's span runs from its first to its last
+token, parentheses around an operand included in its parent's span but not in its own; chains
+of `&` and `|` become one n-ary node. Errors a method finds (a number too large) wait until the
+whole text has parsed, so a syntax error is reported first, as the grammar finds it.
 """
 
 from __future__ import annotations
 
+import gc
+import threading
+from dataclasses import dataclass
+from fractions import Fraction
+from functools import cache
 from typing import Any
 
-from lark import Token, Tree
+from lark import Lark, Token, Transformer
+from lark.exceptions import UnexpectedInput
 
-from ..errors import InputError, SyntaxError_
+from ..errors import CosmopError, InputError
 from ..ir import program as P
 from ..ir.nodes import Node
 from ..source import Source, Span
+from .messages import syntax_error
 from .numbers import MAX_DIGITS, NumberTooLarge, parse_exact
-from .parser import KEYWORDS, parse_tree
+from .parser import build_parser
 
 _WORD_OPS = {
     "not": "not", "!": "not", "eventually": "F", "always": "G", "once": "O",
@@ -27,208 +38,279 @@ _WORD_OPS = {
 
 
 def parse_module(source: Source) -> P.Module:
-    """Parse a source file into its declarations."""
-    tree = parse_tree(source)
-    builder = _Builder(source)
-    return P.Module(source, [builder.decl(child) for child in tree.children])
+    """Parse a source file into its declarations, or raise the first error, located."""
+    decls, errors = parse_decls(source)
+    if errors:
+        raise errors[0]
+    return P.Module(source, decls)
 
 
-class _Builder:
-    def __init__(self, source: Source) -> None:
-        self.source = source
+def parse_decls(source: Source) -> tuple[list[P.Decl], list[CosmopError]]:
+    """The declarations of a text and the errors found in them; a syntax error stops the parse
+    (it is then the only error, and no declaration is returned)."""
+    engine = _engine()
+    with engine.lock:
+        builder = engine.builder
+        builder.source = source
+        builder.errors = []
+        collecting = gc.isenabled()
+        # the parse allocates a few objects per character and frees none: the cyclic collector
+        # would walk them all again and again (a third of the time of a 1 MB spec)
+        gc.disable()
+        try:
+            decls = engine.parser.parse(source.text)
+        except UnexpectedInput as e:
+            return [], [syntax_error(source, e, engine.parser)]
+        finally:
+            if collecting:
+                gc.enable()
+            errors, builder.errors = builder.errors, []
+            builder.source = None
+    return decls, errors
 
-    # ---- spans ----
-    def span(self, item: Tree | Token) -> Span:
-        if isinstance(item, Token):
-            start = item.start_pos or 0
-            return self.source.span(start, item.end_pos if item.end_pos is not None else start)
-        meta = item.meta
-        if getattr(meta, "empty", True):
-            return self.source.span(0, 0)
-        return self.source.span(meta.start_pos, meta.end_pos)
 
-    def name(self, tree: Tree) -> tuple[str, Span]:
-        tok = tree.children[0]
-        text = str(tok)
-        span = self.span(tok)
-        if text in KEYWORDS:
-            raise SyntaxError_(
-                f"`{text}` is a reserved word and cannot be used as a name", span,
-                hint="choose another name",
-            )
-        return text, span
+@dataclass
+class _Engine:
+    parser: Lark
+    builder: AstBuilder
+    lock: threading.Lock
 
-    def set_ref(self, tree: Tree) -> P.SetRef:
-        parts = [self.name(c) for c in tree.children]
-        return P.SetRef(tuple(p for p, _ in parts), self.span(tree))
 
-    def binding(self, tree: Tree) -> P.Binding:
-        name, nspan = self.name(tree.children[0])
-        if tree.data == "binding_literal":
-            elems = [self.name(c) for c in tree.children[1:] if c is not None]
-            ref = P.SetRef(
-                (), self.span(tree), tuple(e for e, _ in elems), tuple(s for _, s in elems)
-            )
-            return P.Binding(name, nspan, ref)
-        return P.Binding(name, nspan, self.set_ref(tree.children[1]))
+@cache
+def _engine() -> _Engine:
+    builder = AstBuilder()
+    return _Engine(build_parser(builder), builder, threading.Lock())
 
-    # ---- declarations ----
-    def decl(self, tree: Tree) -> P.Decl:
-        kind = tree.data
-        ch = tree.children
-        span = self.span(tree)
-        if kind == "var_decl":
-            name, nspan = self.name(ch[0])
-            sets: tuple[P.SetRef, ...] = ()
-            if ch[1] is not None:
-                sets = tuple(self.set_ref(c) for c in ch[1].children)
-            type_tree = ch[2]
-            first = type_tree.children[0]
-            if isinstance(first, Tree):
-                type_name, tspan = self.name(first)
-            else:
-                type_name, tspan = str(first), self.span(first)
-            return P.VarDecl(name, nspan, type_name, tspan, sets)
-        if kind == "const_decl":
-            name, nspan = self.name(ch[0])
-            return P.ConstDecl(name, nspan, self.expr(ch[1]))
-        if kind in ("set_decl", "enum_decl"):
-            name, nspan = self.name(ch[0])
-            items = [self.name(c) for c in ch[1:] if c is not None]
-            cls = P.SetDecl if kind == "set_decl" else P.EnumDecl
-            return cls(name, nspan, tuple(i for i, _ in items), tuple(s for _, s in items))
-        if kind == "bound_decl":
-            return P.BoundDecl(span, self.expr(ch[0]))
-        if kind == "def_decl":
-            name, nspan = self.name(ch[0])
-            params: tuple[str, ...] | None = None
-            pspans: tuple[Span, ...] = ()
-            if ch[1] is not None:
-                ps = [self.name(c) for c in ch[1].children if c is not None]
-                params, pspans = tuple(p for p, _ in ps), tuple(s for _, s in ps)
-            return P.DefDecl(name, nspan, params, pspans, self.expr(ch[2]))
-        if kind == "spec_decl":
-            return P.SpecDecl(span, self.expr(ch[0]))
-        if kind == "import_decl":
-            name, nspan = self.name(ch[0])
-            return P.ImportDecl(name, nspan)
-        if kind == "scene_decl":
-            name, nspan = self.name(ch[0])
-            return P.SceneDecl(name, nspan)
-        if kind == "primitive_decl":
-            name, nspan = self.name(ch[0])
-            bindings: tuple[P.Binding, ...] = ()
-            if ch[1] is not None:
-                bindings = tuple(self.binding(b) for b in ch[1].children)
-            return P.PrimitiveDecl(name, nspan, bindings, self.expr(ch[2]))
-        if kind == "frame_decl":
-            return P.FrameDecl(span, self.expr(ch[0]))
-        if kind == "init_decl":
-            return P.InitDecl(span, self.expr(ch[0]))
-        raise SyntaxError_(f"unknown statement {kind}", span)  # pragma: no cover - grammar bug
 
-    # ---- expressions (iterative) ----
-    def expr(self, root: Tree | Token) -> Node:
-        done: dict[int, Any] = {}
-        stack: list[tuple[Any, bool]] = [(root, False)]
-        while stack:
-            item, ready = stack.pop()
-            if isinstance(item, Token) or item is None:
-                continue
-            if not ready:
-                stack.append((item, True))
-                for child in self._expr_children(item):
-                    stack.append((child, False))
-                continue
-            done[id(item)] = self._expr_node(item, done)
-        return done[id(root)]
+class _Group:
+    """An operand in parentheses: the node, and the extent of the parentheses (which count in
+    the parent's span, not in the node's own)."""
 
-    def _expr_children(self, tree: Tree) -> list[Any]:
-        kind = tree.data
-        if kind in ("name", "binding", "binding_literal", "set_ref"):
-            return []
-        if kind == "binary" and self._assoc_op(tree) in ("and", "or"):
-            return self._assoc_operands(tree, self._assoc_op(tree))
-        if kind == "quantifier":
-            return [tree.children[-1]]
-        return [c for c in tree.children if isinstance(c, Tree) and not c.data.endswith("_op")
-]
+    __slots__ = ("end", "inner", "start")
 
-    def _assoc_op(self, tree: Tree) -> str | None:
-        if tree.data != "binary":
-            return None
-        return _WORD_OPS.get(str(tree.children[1].children[0]))
+    def __init__(self, inner: Any, start: int, end: int) -> None:
+        self.inner, self.start, self.end = inner, start, end
 
-    def _assoc_operands(self, tree: Tree, op: str) -> list[Any]:
-        """Operands of a chain `a & b & c ...` (left-assoc in the grammar), left to right."""
-        operands: list[Any] = []
-        node = tree
-        while isinstance(node, Tree) and self._assoc_op(node) == op:
-            operands.append(node.children[2])
-            node = node.children[0]
-        operands.append(node)
-        operands.reverse()
-        return operands
 
-    def _expr_node(self, tree: Tree, done: dict[int, Any]) -> Node:
-        kind = tree.data
-        ch = tree.children
-        span = self.span(tree)
+class _Chain:
+    """`a & b & c ...` while it grows: one list appended to at each `&`, so a chain of n
+    operands costs n, not n**2; it becomes one n-ary node where it is used."""
 
-        def sub(t: Any) -> Node:
-            return done[id(t)]
+    __slots__ = ("end", "op", "operands", "start")
 
-        if kind == "name":
-            text, nspan = self.name(tree)
-            return Node("name", (), text, nspan)
-        if kind == "number":
-            try:
-                value = parse_exact(str(ch[0]))
-            except NumberTooLarge:
-                raise InputError(
-                    f"this number has more than {MAX_DIGITS} digits, more than cosmop-lang "
-                    "computes with exactly", span) from None
-            return Node("num", (), value, span)
-        if kind == "true":
-            return Node("bool", (), True, span)
-        if kind == "false":
-            return Node("bool", (), False, span)
-        if kind == "last0":
-            return Node("last0", (), None, span)
-        if kind == "last":
-            return Node("lastf", (sub(ch[-1]),), None, span)
-        if kind == "negate":
-            return Node("neg", (sub(ch[0]),), None, span)
-        if kind == "unary":
-            word = str(ch[0].children[0])
-            return Node(_WORD_OPS.get(word, word), (sub(ch[1]),), None, span)
-        if kind == "binary":
-            word = str(ch[1].children[0])
-            op = _WORD_OPS.get(word, word)
-            if op in ("and", "or"):
-                operands = tuple(sub(t) for t in self._assoc_operands(tree, op))
-                return Node(op, operands, None, span)
-            return Node(op, (sub(ch[0]), sub(ch[2])), None, span)
-        if kind == "chain":
-            operands = tuple(sub(t) for t in ch[0::2])
-            ops = tuple(str(t.children[0]) for t in ch[1::2])
-            return Node("chain", operands, ops, span)
-        if kind == "shift":
-            return Node("shift", (sub(ch[1]),), str(ch[0].children[0]), span)
-        if kind == "builtin":
-            args = tuple(sub(t) for t in ch[1:] if t is not None)
-            return Node("call", args, str(ch[0].children[0]), span)
-        if kind == "call":
-            name, _ = self.name(ch[0])
-            args = tuple(sub(t) for t in ch[1:] if t is not None)
-            return Node("call", args, name, span)
-        if kind == "field":
-            fname, _ = self.name(ch[1])
-            return Node("field", (sub(ch[0]),), fname, span)
-        if kind == "index":
-            return Node("index", tuple(sub(t) for t in ch), None, span)
-        if kind == "quantifier":
-            quant = str(ch[0].children[0])
-            bindings = tuple(self.binding(b) for b in ch[1:-1])
-            return Node(quant, (sub(ch[-1]),), bindings, span)
-        raise SyntaxError_(f"unsupported syntax {kind}", span)  # pragma: no cover
+    def __init__(self, op: str, operands: list[Node], start: int, end: int) -> None:
+        self.op, self.operands, self.start, self.end = op, operands, start, end
+
+
+def _start(item: Any) -> int:
+    if isinstance(item, Node):
+        return item.span.start  # type: ignore[union-attr]
+    return item.start_pos if isinstance(item, Token) else item.start  # type: ignore[no-any-return]
+
+
+def _end(item: Any) -> int:
+    if isinstance(item, Node):
+        return item.span.end  # type: ignore[union-attr]
+    return item.end_pos if isinstance(item, Token) else item.end  # type: ignore[no-any-return]
+
+
+def _names(children: list[Any]) -> list[Node]:
+    return [c for c in children if isinstance(c, Node)]
+
+
+class AstBuilder(Transformer):
+    """One method per rule of the grammar (see the module docstring); `source` is the text
+    being parsed, `errors` what the methods found in it."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.source: Source | None = None
+        self.errors: list[CosmopError] = []
+
+    # ---- values ----
+    def span(self, start: int, end: int) -> Span:
+        return Span(self.source, start, max(start, end))  # type: ignore[arg-type]
+
+    def node(self, item: Any) -> Node:
+        """The node of an operand: parentheses dropped, a growing chain closed."""
+        if type(item) is _Group:
+            item = item.inner
+        if type(item) is _Chain:
+            return Node(item.op, tuple(item.operands), None, self.span(item.start, item.end))
+        return item  # type: ignore[no-any-return]
+
+    # ---- names and sets ----
+    def name(self, ch: list[Any]) -> Node:
+        tok = ch[0]
+        return Node("name", (), str(tok), self.span(tok.start_pos, tok.end_pos))
+
+    def set_ref(self, ch: list[Any]) -> P.SetRef:
+        names = _names(ch)
+        return P.SetRef(tuple(n.attr for n in names), self.span(_start(ch[0]), _end(ch[-1])))
+
+    def binding(self, ch: list[Any]) -> P.Binding:
+        return P.Binding(ch[0].attr, ch[0].span, ch[2])
+
+    def binding_literal(self, ch: list[Any]) -> P.Binding:
+        elems = _names(ch[1:])
+        ref = P.SetRef((), self.span(_start(ch[0]), _end(ch[-1])),
+                       tuple(e.attr for e in elems), tuple(e.span for e in elems))
+        return P.Binding(ch[0].attr, ch[0].span, ref)
+
+    def index_sets(self, ch: list[Any]) -> tuple[P.SetRef, ...]:
+        return tuple(c for c in ch if isinstance(c, P.SetRef))
+
+    def params(self, ch: list[Any]) -> list[Node]:
+        return _names(ch)
+
+    def prim_params(self, ch: list[Any]) -> tuple[P.Binding, ...]:
+        return tuple(c for c in ch if isinstance(c, P.Binding))
+
+    def type_name(self, ch: list[Any]) -> tuple[str, Span]:
+        first = ch[0]
+        if isinstance(first, Node):
+            return first.attr, first.span  # type: ignore[return-value]
+        return str(first), self.span(first.start_pos, first.end_pos)
+
+    # ---- statements ----
+    def start(self, ch: list[Any]) -> list[P.Decl]:
+        return ch
+
+    def var_decl(self, ch: list[Any]) -> P.VarDecl:
+        _, name, sets, _, (type_name, tspan) = ch
+        return P.VarDecl(name.attr, name.span, type_name, tspan, sets or ())
+
+    def const_decl(self, ch: list[Any]) -> P.ConstDecl:
+        return P.ConstDecl(ch[1].attr, ch[1].span, self.node(ch[3]))
+
+    def set_decl(self, ch: list[Any]) -> P.SetDecl:
+        items = _names(ch[2:])
+        return P.SetDecl(ch[1].attr, ch[1].span, tuple(i.attr for i in items),
+                         tuple(i.span for i in items))
+
+    def enum_decl(self, ch: list[Any]) -> P.EnumDecl:
+        items = _names(ch[2:])
+        return P.EnumDecl(ch[1].attr, ch[1].span, tuple(i.attr for i in items),
+                          tuple(i.span for i in items))
+
+    def bound_decl(self, ch: list[Any]) -> P.BoundDecl:
+        return P.BoundDecl(self.span(ch[0].start_pos, _end(ch[1])), self.node(ch[1]))
+
+    def def_decl(self, ch: list[Any]) -> P.DefDecl:
+        _, name, params, _, body = ch
+        names = None if params is None else tuple(p.attr for p in params)
+        spans = () if params is None else tuple(p.span for p in params)
+        return P.DefDecl(name.attr, name.span, names, spans, self.node(body))
+
+    def spec_decl(self, ch: list[Any]) -> P.SpecDecl:
+        return P.SpecDecl(self.span(ch[0].start_pos, _end(ch[1])), self.node(ch[1]))
+
+    def import_decl(self, ch: list[Any]) -> P.ImportDecl:
+        return P.ImportDecl(ch[1].attr, ch[1].span)
+
+    def scene_decl(self, ch: list[Any]) -> P.SceneDecl:
+        return P.SceneDecl(ch[1].attr, ch[1].span)
+
+    def primitive_decl(self, ch: list[Any]) -> P.PrimitiveDecl:
+        _, name, bindings, _, body = ch
+        return P.PrimitiveDecl(name.attr, name.span, bindings or (), self.node(body))
+
+    def frame_decl(self, ch: list[Any]) -> P.FrameDecl:
+        return P.FrameDecl(self.span(ch[0].start_pos, _end(ch[1])), self.node(ch[1]))
+
+    def init_decl(self, ch: list[Any]) -> P.InitDecl:
+        return P.InitDecl(self.span(ch[0].start_pos, _end(ch[1])), self.node(ch[1]))
+
+    # ---- operators: the token itself ----
+    def _token(self, ch: list[Any]) -> Token:
+        return ch[0]  # type: ignore[no-any-return]
+
+    iff_op = imp_op = or_op = and_op = temp_op = un_op = rel_op = add_op = mul_op = _token
+    quant_op = shift_op = builtin_op = _token
+
+    # ---- formulas and terms ----
+    def atom(self, ch: list[Any]) -> _Group:
+        """`( formula )`: the only rule inlined into its child that has more than one child."""
+        return _Group(ch[1].inner if type(ch[1]) is _Group else ch[1],
+                      ch[0].start_pos, ch[2].end_pos)
+
+    def binary(self, ch: list[Any]) -> Node | _Chain:
+        left, tok, right = ch
+        word = str(tok)
+        op = _WORD_OPS.get(word, word)
+        start, end = _start(left), _end(right)
+        if op == "and" or op == "or":
+            inner = left.inner if type(left) is _Group else left
+            if type(inner) is _Chain and inner.op == op:
+                inner.operands.append(self.node(right))
+                inner.start, inner.end = start, end
+                return inner
+            return _Chain(op, [self.node(left), self.node(right)], start, end)
+        return Node(op, (self.node(left), self.node(right)), None, self.span(start, end))
+
+    def unary(self, ch: list[Any]) -> Node:
+        tok, operand = ch
+        word = str(tok)
+        return Node(_WORD_OPS.get(word, word), (self.node(operand),), None,
+                    self.span(tok.start_pos, _end(operand)))
+
+    def negate(self, ch: list[Any]) -> Node:
+        return Node("neg", (self.node(ch[1]),), None, self.span(ch[0].start_pos, _end(ch[1])))
+
+    def chain(self, ch: list[Any]) -> Node:
+        return Node("chain", tuple(self.node(t) for t in ch[0::2]),
+                    tuple(str(t) for t in ch[1::2]), self.span(_start(ch[0]), _end(ch[-1])))
+
+    def quantifier(self, ch: list[Any]) -> Node:
+        bindings = tuple(c for c in ch[1:-1] if isinstance(c, P.Binding))
+        return Node(str(ch[0]), (self.node(ch[-1]),), bindings,
+                    self.span(ch[0].start_pos, _end(ch[-1])))
+
+    def number(self, ch: list[Any]) -> Node:
+        tok = ch[0]
+        span = self.span(tok.start_pos, tok.end_pos)
+        try:
+            value = parse_exact(str(tok))
+        except NumberTooLarge:
+            self.errors.append(InputError(
+                f"this number has more than {MAX_DIGITS} digits, more than cosmop-lang computes "
+                "with exactly", span))
+            value = Fraction(0)
+        return Node("num", (), value, span)
+
+    def true(self, ch: list[Any]) -> Node:
+        return Node("bool", (), True, self.span(ch[0].start_pos, ch[0].end_pos))
+
+    def false(self, ch: list[Any]) -> Node:
+        return Node("bool", (), False, self.span(ch[0].start_pos, ch[0].end_pos))
+
+    def last0(self, ch: list[Any]) -> Node:
+        return Node("last0", (), None, self.span(ch[0].start_pos, ch[0].end_pos))
+
+    def last(self, ch: list[Any]) -> Node:
+        return Node("lastf", (self.node(ch[2]),), None,
+                    self.span(ch[0].start_pos, ch[-1].end_pos))
+
+    def shift(self, ch: list[Any]) -> Node:
+        return Node("shift", (self.node(ch[2]),), str(ch[0]),
+                    self.span(ch[0].start_pos, ch[-1].end_pos))
+
+    def _arguments(self, ch: list[Any]) -> tuple[Node, ...]:
+        return tuple(self.node(c) for c in ch[2:-1] if c is not None and not isinstance(c, Token))
+
+    def builtin(self, ch: list[Any]) -> Node:
+        return Node("call", self._arguments(ch), str(ch[0]),
+                    self.span(ch[0].start_pos, ch[-1].end_pos))
+
+    def call(self, ch: list[Any]) -> Node:
+        return Node("call", self._arguments(ch), ch[0].attr,
+                    self.span(ch[0].span.start, ch[-1].end_pos))
+
+    def field(self, ch: list[Any]) -> Node:
+        path, _, name = ch
+        return Node("field", (self.node(path),), name.attr,
+                    self.span(_start(path), name.span.end))
+
+    def index(self, ch: list[Any]) -> Node:
+        items = (self.node(ch[0]), *(self.node(c) for c in ch[2:-1] if not isinstance(c, Token)))
+        return Node("index", items, None, self.span(_start(ch[0]), ch[-1].end_pos))

@@ -1,172 +1,104 @@
-"""Text to Lark parse tree: the grammar loaded once, syntax errors turned into located messages."""
+"""The LALR parser of `grammar/cltl.lark`, its tables cached on disk, and what the grammar says
+about words: the reserved words and the words that begin a statement.
+
+The tables take longer to build than most specs take to compile, so they are kept in the user's
+cache folder under a name made of the hash of the grammar, the Lark version and the options: a
+changed grammar gets new tables, and a file is written under a temporary name and renamed, so
+parallel runs never read half a file. The lexer is Lark's basic one: a reserved word is always
+a keyword token, so a reserved word where a name belongs is a syntax error at that very word.
+"""
 
 from __future__ import annotations
 
+import hashlib
+import os
+import re
+import sys
+import tempfile
 from functools import cache
+from pathlib import Path
 from typing import Any
 
-from lark import Lark, Token, Tree
-from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput, UnexpectedToken
+from lark import Lark, Transformer
 
-from ..errors import SyntaxError_
 from ..resources import data_dir
-from ..source import Source
 
-KEYWORDS = frozenset(
-    ["X", "wX", "Y", "Z", "F", "G", "O", "H", "U", "W", "R", "M", "S", "T", "not", "and", "or", "implies", "iff", "eventually", "always", "once", "historically", "until", "since", "release", "true", "false", "last", "next", "prev", "wnext", "wprev", "min", "max", "abs", "ite", "forall", "exists", "in", "var", "const", "set", "enum", "def", "spec", "bound", "bool", "int", "real", "import", "scene", "primitive", "frame", "init"]
-)
-
-_TERMINAL_WORDS = {
-    "NAME": "a name",
-    "NUMBER": "a number",
-    "$END": "end of input",
+#: how the grammar is compiled: every token stays in the children (the builder makes spans of
+#: the first and the last), `[x]` gives None when absent
+OPTIONS: dict[str, Any] = {
+    "parser": "lalr", "lexer": "basic", "keep_all_tokens": True, "maybe_placeholders": True,
 }
 
 
 @cache
-def grammar_parser() -> Lark:
-    """The LALR parser for `grammar/cltl.lark`, built once per process."""
-    text = (data_dir("grammar") / "cltl.lark").read_text(encoding="utf-8")
-    options = {"parser": "lalr", "propagate_positions": True, "maybe_placeholders": True}
-    try:
-        # the LALR tables are cached in the temp folder (keyed by the grammar's hash): building
-        # them takes longer than the whole compile of most specs
-        parser = Lark(text, cache=True, **options)
-    except OSError:
-        parser = Lark(text, **options)
-    _skip_unit_reductions(parser)
-    return parser
+def grammar_text() -> str:
+    """The text of `grammar/cltl.lark`."""
+    return (data_dir("grammar") / "cltl.lark").read_text(encoding="utf-8")
 
 
-def _skip_unit_reductions(parser: Lark) -> None:
-    """Make the reductions through the precedence chain (`?sum: product`, ...) free.
+def build_parser(transformer: Transformer | None = None) -> Lark:
+    """The LALR parser of the grammar, with `transformer` run at each reduction (no tree is
+    built then), from cached tables when they are there."""
+    import lark
 
-    Every operand climbs about ten such unit rules; for each, Lark's position propagation
-    recomputes the meta of the very child it hands back, to the same values, and that was a
-    third of the time of parsing a 100 kB line (profiled). A unit rule reducing a tree now
-    returns it as it is; anything else keeps Lark's callback. Lark internals: if they are not
-    where this looks, parsing stays as it was.
-    """
-    try:
-        callbacks = parser.parser.parser.parser.callbacks
-    except AttributeError:
-        return
-    for rule, callback in list(callbacks.items()):
-        options = rule.options
-        if (options.expand1 and not rule.alias and len(rule.expansion) == 1
-                and not rule.expansion[0].is_term and not rule.expansion[0].name.startswith("_")
-                and not options.empty_indices):
-            callbacks[rule] = _unit_reduction(callback)
-
-
-def _unit_reduction(full: Any) -> Any:
-    def reduce(children: list[Any]) -> Any:
-        child = children[0]
-        return child if isinstance(child, Tree) else full(children)
-
-    return reduce
-
-
-def parse_tree(source: Source) -> Tree:
-    """Parse a whole file into a Lark tree, or raise a located `SyntaxError_`."""
-    parser = grammar_parser()
-    try:
-        return parser.parse(source.text)
-    except UnexpectedInput as e:
-        error = _syntax_error(source, e, parser)
-        earlier = _misused_keyword(source, parser, error.spans[0].start if error.spans else 0)
-        raise (earlier or error) from None
-
-
-_DECL_WORDS = {"var", "const", "set", "enum", "def", "scene", "import", "primitive"}
-_TYPE_WORDS = {"bool", "int", "real"}
-
-
-def _misused_keyword(source: Source, parser: Lark, before: int) -> SyntaxError_ | None:
-    """A reserved word where a declaration wants a name or a type, before offset `before`.
-
-    Lark's contextual lexer accepts a keyword where only a name fits (`var X: bool`), so the
-    parse fails later, at a use; the real mistake is the declaration, reported here instead.
-    """
-    try:
-        tokens = list(parser.lex(source.text[:before]))
-    except Exception:  # noqa: BLE001 - a text that does not even lex: keep the parser's error
-        return None
-    for i, tok in enumerate(tokens[:-1]):
-        nxt = tokens[i + 1]
-        word = str(nxt)
-        if str(tok) in _DECL_WORDS and word in KEYWORDS:
-            return SyntaxError_(
-                f"`{word}` is a reserved word and cannot be used as a name",
-                source.span(nxt.start_pos, nxt.end_pos), hint="choose another name")
-        if (str(tok) == ":" and i >= 2 and word in KEYWORDS and word not in _TYPE_WORDS
-                and any(str(t) == "var" for t in tokens[max(0, i - 8):i])
-                and not any(str(t) in (":=", "spec") for t in tokens[max(0, i - 8):i])):
-            return SyntaxError_(
-                f"unexpected `{word}`; expected a type (bool, int, real or an enum name)",
-                source.span(nxt.start_pos, nxt.end_pos))
-    return None
-
-
-def _describe_terminal(name: str, parser: Lark) -> str:
-    if name in _TERMINAL_WORDS:
-        return _TERMINAL_WORDS[name]
-    try:
-        term = parser.get_terminal(name)
-    except KeyError:
-        return name
-    pattern = term.pattern
-    if pattern.type == "str":
-        return f"`{pattern.value}`"
-    return name.lower()
-
-
-def _expected_text(expected: set[str] | frozenset[str], parser: Lark) -> str:
-    words = sorted({_describe_terminal(t, parser) for t in expected})
-    # a long list of operators after a complete operand says little: summarise it
-    if len(words) > 8:
-        if "`&`" in words or "`+`" in words:
-            return "an operator (such as `&`, `U` or `+`), `)` or the next statement"
-        if "a name" in words or "a number" in words:
-            return "a formula or term (a name, a number, `(`, or an operator such as `!` or `F`)"
-        return ", ".join(words[:8]) + ", ..."
-    if len(words) == 1:
-        return words[0]
-    return ", ".join(words[:-1]) + " or " + words[-1]
-
-
-def _syntax_error(source: Source, e: UnexpectedInput, parser: Lark) -> SyntaxError_:
-    text = source.text
-    if isinstance(e, UnexpectedToken):
-        tok: Token = e.token
-        if tok.type == "$END":
-            start = len(text.rstrip()) if text.strip() else 0
-            span = source.span(max(0, start - 1), start) if start else source.span(0, 0)
-            msg = f"unexpected end of input; expected {_expected_text(e.expected, parser)}"
-            return SyntaxError_(msg, span)
-        start = tok.start_pos if tok.start_pos is not None else 0
-        if text.startswith("/*", start):
-            return SyntaxError_("unterminated block comment `/*`", source.span(start, start + 2))
-        span = source.span(start, tok.end_pos if tok.end_pos is not None else start + 1)
-        value = str(tok)
+    text = grammar_text()
+    key = hashlib.sha256(
+        f"{text}\0{lark.__version__}\0{sorted(OPTIONS.items())}\0{sys.version_info[:2]}".encode()
+    ).hexdigest()[:24]
+    folder = _cache_folder()
+    if folder is not None:
+        path = folder / f"cltl-{key}.lark"
+        if path.is_file():
+            return Lark(text, cache=str(path), transformer=transformer, **OPTIONS)
         try:
-            acceptable = set(e.interactive_parser.accepts()) or set(e.expected)
-        except Exception:  # noqa: BLE001 - fall back to Lark's merged lookahead
-            acceptable = set(e.expected)
-        expected = _expected_text(acceptable, parser)
-        hint = None
-        if value in KEYWORDS and "NAME" in acceptable:
-            hint = f"`{value}` is a reserved word; choose another name"
-        return SyntaxError_(f"unexpected `{value}`; expected {expected}", span, hint=hint)
-    if isinstance(e, UnexpectedCharacters):
-        pos = e.pos_in_stream
-        ch = text[pos] if pos < len(text) else ""
-        span = source.span(pos, pos + 1)
-        if text.startswith("/*", pos):
-            return SyntaxError_("unterminated block comment `/*`", span)
-        shown = ch if ch.isprintable() else f"U+{ord(ch):04X}"
-        return SyntaxError_(f"unexpected character `{shown}`", span)
-    if isinstance(e, UnexpectedEOF):
-        start = len(text)
-        return SyntaxError_("unexpected end of input", source.span(max(0, start - 1), start))
-    return SyntaxError_(str(e).splitlines()[0], source.span(0, 0))
+            folder.mkdir(parents=True, exist_ok=True)
+            fd, tmp = tempfile.mkstemp(prefix=".cltl-", suffix=".tmp", dir=folder)
+            os.close(fd)
+            os.unlink(tmp)  # Lark writes the file itself
+            parser = Lark(text, cache=tmp, transformer=transformer, **OPTIONS)
+            if os.path.exists(tmp):
+                with open(tmp, "rb") as f:
+                    os.fsync(f.fileno())
+                os.replace(tmp, path)
+            return parser
+        except OSError:
+            pass
+    return Lark(text, transformer=transformer, **OPTIONS)
+
+
+def _cache_folder() -> Path | None:
+    """`$COSMOP_CACHE_DIR`, else `$XDG_CACHE_HOME/cosmop-lang`, else `~/.cache/cosmop-lang`."""
+    explicit = os.environ.get("COSMOP_CACHE_DIR")
+    if explicit:
+        return Path(explicit)
+    base = os.environ.get("XDG_CACHE_HOME")
+    if base:
+        return Path(base) / "cosmop-lang"
+    try:
+        return Path.home() / ".cache" / "cosmop-lang"
+    except RuntimeError:  # no home folder
+        return None
+
+
+@cache
+def reserved_words(parser: Lark) -> frozenset[str]:
+    """The reserved words: every word the grammar spells out (`X`, `until`, `var`, `bool`...)."""
+    return frozenset(
+        t.pattern.value for t in parser.terminals
+        if t.pattern.type == "str" and _WORD.fullmatch(t.pattern.value)
+    )
+
+
+_WORD = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
+
+
+@cache
+def statement_words(parser: Lark) -> frozenset[str]:
+    """The words that begin a statement (`var`, `spec`, ...): the first symbol of each
+    alternative of the grammar's `stmt`."""
+    rules = parser.rules
+    kinds = {r.expansion[0].name for r in rules if r.origin.name == "stmt"}
+    firsts = {r.expansion[0].name for r in rules if r.origin.name in kinds and r.expansion}
+    return frozenset(
+        t.pattern.value for t in parser.terminals if t.name in firsts and t.pattern.type == "str"
+    )

@@ -1,0 +1,87 @@
+"""Parse throughput of the front end (text -> declarations), on BLACK-style random formulas.
+
+Prints, for a 40 kB random LTL formula with past operators (the shape of BLACK's `random`
+family: a big nested conjunction/disjunction of temporal operators over many propositions) and
+for a 1 MB spec of many such statements, the best wall time of `parse_module` over a few runs
+and the throughput in kB/s. The targets of issue 19 are 300 kB/s, 0.13 s and 3.5 s.
+
+    python benchmarks/parse_speed.py [--runs N] [--seed S]
+"""
+
+from __future__ import annotations
+
+import argparse
+import random
+import sys
+import time
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
+
+from cosmop_lang.source import Source
+from cosmop_lang.syntax.build import parse_module
+
+UNARY = ("!", "X", "wX", "Y", "Z", "F", "G", "O", "H")
+BINARY = ("U", "S", "R", "T", "W", "M", "->", "<->")
+
+
+def random_formula(rng: random.Random, size: int, props: int) -> str:
+    """A random formula of about `size` characters over `props` propositions p0, p1, ..."""
+    # built bottom-up as a list of subformulas joined pairwise, so the text has no recursion
+    parts = [f"p{rng.randrange(props)}" for _ in range(max(2, size // 9))]
+    while len(parts) > 1:
+        nxt = []
+        for i in range(0, len(parts) - 1, 2):
+            a, b = parts[i], parts[i + 1]
+            r = rng.random()
+            if r < 0.3:
+                nxt.append(f"{rng.choice(UNARY)}({a}) & {b}")
+            elif r < 0.55:
+                nxt.append(f"({a} {rng.choice(BINARY)} {b})")
+            elif r < 0.8:
+                nxt.append(f"({a} | {rng.choice(UNARY)} {b})")
+            else:
+                nxt.append(f"({a} & {b})")
+        if len(parts) % 2:
+            nxt.append(parts[-1])
+        parts = nxt
+    return parts[0]
+
+
+def declarations(props: int) -> str:
+    return "".join(f"var p{i}: bool\n" for i in range(props))
+
+
+def best_time(text: str, runs: int) -> float:
+    best = float("inf")
+    for _ in range(runs):
+        source = Source("bench.cltl", text)
+        start = time.perf_counter()
+        parse_module(source)
+        best = min(best, time.perf_counter() - start)
+    return best
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--runs", type=int, default=5)
+    parser.add_argument("--seed", type=int, default=1)
+    args = parser.parse_args()
+    rng = random.Random(args.seed)
+    parse_module(Source("warm.cltl", "var p: bool\nspec p"))  # load the parser once
+    formula = random_formula(rng, 40_000, 1000)
+    small = "spec " + formula + "\n"
+    big_parts, size = [declarations(1000)], 0
+    while size < 1_000_000:
+        line = "spec " + random_formula(rng, 2_000, 1000) + "\n"
+        big_parts.append(line)
+        size += len(line)
+    big = "".join(big_parts)
+    for label, text, target in (("40 kB formula", small, 0.13), ("1 MB spec", big, 3.5)):
+        t = best_time(text, args.runs)
+        print(f"{label:14} {len(text) / 1000:8.1f} kB  {t:7.3f} s  {len(text) / 1000 / t:6.0f} kB/s"
+              f"  (target <= {target} s)")
+
+
+if __name__ == "__main__":
+    main()
