@@ -229,8 +229,8 @@ class AstBuilder(Transformer):
     quant_op = shift_op = builtin_op = _token
 
     # ---- formulas and terms ----
-    def atom(self, ch: list[Any]) -> _Group:
-        """`( formula )`: the only rule inlined into its child that has more than one child."""
+    def group(self, ch: list[Any]) -> _Group:
+        """`( formula )`."""
         return _Group(ch[1].inner if type(ch[1]) is _Group else ch[1],
                       ch[0].start_pos, ch[2].end_pos)
 

@@ -22,11 +22,12 @@ from typing import Any
 from lark import Lark, Transformer
 
 from ..resources import data_dir
+from .lexer import GrammarLexer
 
 #: how the grammar is compiled: every token stays in the children (the builder makes spans of
 #: the first and the last), `[x]` gives None when absent
 OPTIONS: dict[str, Any] = {
-    "parser": "lalr", "lexer": "basic", "keep_all_tokens": True, "maybe_placeholders": True,
+    "parser": "lalr", "lexer": GrammarLexer, "keep_all_tokens": True, "maybe_placeholders": True,
 }
 
 
