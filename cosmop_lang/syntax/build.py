@@ -20,6 +20,7 @@ from typing import Any
 
 from lark import Lark, Token, Transformer
 from lark.exceptions import UnexpectedInput
+from lark.utils import TextSlice
 
 from ..errors import CosmopError, InputError
 from ..ir import program as P
@@ -45,9 +46,11 @@ def parse_module(source: Source) -> P.Module:
     return P.Module(source, decls)
 
 
-def parse_decls(source: Source) -> tuple[list[P.Decl], list[CosmopError]]:
-    """The declarations of a text and the errors found in them; a syntax error stops the parse
-    (it is then the only error, and no declaration is returned)."""
+def parse_decls(source: Source, part: TextSlice | None = None,
+                ) -> tuple[list[P.Decl], list[CosmopError]]:
+    """The declarations of a text (or of the `part` of it given) and the errors found in them;
+    a syntax error stops the parse (it is then the only error, and no declaration is returned).
+    """
     engine = _engine()
     with engine.lock:
         builder = engine.builder
@@ -58,7 +61,7 @@ def parse_decls(source: Source) -> tuple[list[P.Decl], list[CosmopError]]:
         # would walk them all again and again (a third of the time of a 1 MB spec)
         gc.disable()
         try:
-            decls = engine.parser.parse(source.text)
+            decls = engine.parser.parse(source.text if part is None else part)
         except UnexpectedInput as e:
             return [], [syntax_error(source, e, engine.parser)]
         finally:

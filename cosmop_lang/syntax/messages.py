@@ -11,7 +11,7 @@ from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput
 from ..errors import SyntaxError_
 from ..source import Source
 from .foreign import NOT_EQUAL, SYMBOLS, WORDS
-from .parser import reserved_words
+from .parser import reserved_words, statement_words
 
 _TERMINAL_WORDS = {
     "NAME": "a name",
@@ -110,8 +110,11 @@ def _plain_error(source: Source, e: UnexpectedInput, parser: Lark) -> SyntaxErro
                 return SyntaxError_(
                     f"unexpected `{value}`; expected a type (bool, int, real or an enum name)",
                     span)
-            return SyntaxError_(f"`{value}` is a reserved word and cannot be used as a name",
-                                span, hint="choose another name")
+            line_start = text.rfind("\n", 0, start) + 1
+            if text[line_start:start].strip() or value not in statement_words(parser):
+                return SyntaxError_(
+                    f"`{value}` is a reserved word and cannot be used as a name", span,
+                    hint="choose another name")
         expected = _expected_text(acceptable, parser)
         return SyntaxError_(f"unexpected `{value}`; expected {expected}", span)
     if isinstance(e, UnexpectedCharacters):
