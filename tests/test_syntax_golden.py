@@ -9,6 +9,7 @@ and the same first error for a text that does not parse. To accept an intended c
 
 from __future__ import annotations
 
+import re
 import sys
 from pathlib import Path
 
@@ -85,6 +86,19 @@ def test_the_ast_of_every_corpus_text_is_the_golden_one() -> None:
     assert len(actual) == len(expected)
     for want, got in zip(expected, actual, strict=True):
         assert got == want
+
+
+def test_the_reserved_words_are_the_grammar_words_docs_language_md_lists() -> None:
+    from cosmop_lang.syntax.build import _engine
+    from cosmop_lang.syntax.parser import reserved_words, statement_words
+
+    docs = (ROOT / "docs" / "language.md").read_text(encoding="utf-8")
+    listed = docs[docs.index("- Reserved words"):docs.index("Single capital letters")]
+    words = {w for chunk in re.findall(r"`([^`]+)`", listed) for w in chunk.split()}
+    parser = _engine().parser
+    assert reserved_words(parser) == words
+    assert statement_words(parser) == {"var", "const", "set", "enum", "bound", "def", "spec",
+                                       "import", "scene", "primitive", "frame", "init"}
 
 
 if __name__ == "__main__":  # pragma: no cover
