@@ -3,8 +3,8 @@ about words: the reserved words and the words that begin a statement.
 
 The tables take longer to build than most specs take to compile, so they are kept in the user's
 cache folder under a name made of the hash of the grammar, the Lark version and the options: a
-changed grammar gets new tables, and a file is written under a temporary name and renamed, so
-parallel runs never read half a file. The lexer is Lark's basic one: a reserved word is always
+changed grammar gets new tables. Lark writes the file in place, so it is read and written under
+a lock: parallel runs never read half a file. The lexer is Lark's basic one: a reserved word is always
 a keyword token, so a reserved word where a name belongs is a syntax error at that very word.
 """
 
@@ -14,7 +14,6 @@ import hashlib
 import os
 import re
 import sys
-import tempfile
 from functools import cache
 from pathlib import Path
 from typing import Any
@@ -37,34 +36,36 @@ def grammar_text() -> str:
     return (data_dir("grammar") / "cltl.lark").read_text(encoding="utf-8")
 
 
-def build_parser(transformer: Transformer | None = None) -> Lark:
-    """The LALR parser of the grammar, with `transformer` run at each reduction (no tree is
-    built then), from cached tables when they are there."""
+def build_parser(transformer: Transformer | None = None, text: str | None = None) -> Lark:
+    """The LALR parser of the grammar (or of the grammar `text`), with `transformer` run at
+    each reduction (no tree is built then), from cached tables when they are there."""
     import lark
 
-    text = grammar_text()
+    text = grammar_text() if text is None else text
     key = hashlib.sha256(
         f"{text}\0{lark.__version__}\0{sorted(OPTIONS.items())}\0{sys.version_info[:2]}".encode()
     ).hexdigest()[:24]
     folder = _cache_folder()
     if folder is not None:
         path = folder / f"cltl-{key}.lark"
-        if path.is_file():
-            return Lark(text, cache=str(path), transformer=transformer, **OPTIONS)
         try:
             folder.mkdir(parents=True, exist_ok=True)
-            fd, tmp = tempfile.mkstemp(prefix=".cltl-", suffix=".tmp", dir=folder)
-            os.close(fd)
-            os.unlink(tmp)  # Lark writes the file itself
-            parser = Lark(text, cache=tmp, transformer=transformer, **OPTIONS)
-            if os.path.exists(tmp):
-                with open(tmp, "rb") as f:
-                    os.fsync(f.fileno())
-                os.replace(tmp, path)
-            return parser
+            with open(folder / f".cltl-{key}.lock", "ab") as lock:
+                _lock(lock)
+                return Lark(text, cache=str(path), transformer=transformer, **OPTIONS)
         except OSError:
             pass
     return Lark(text, transformer=transformer, **OPTIONS)
+
+
+def _lock(file: Any) -> None:
+    """Hold `file` locked until it is closed: Lark writes its cache file in place, so one
+    process at a time reads or writes it (a reader never sees half a file)."""
+    try:
+        import fcntl
+    except ImportError:  # pragma: no cover - not POSIX: no lock
+        return
+    fcntl.flock(file.fileno(), fcntl.LOCK_EX)
 
 
 def _cache_folder() -> Path | None:
