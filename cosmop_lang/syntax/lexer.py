@@ -18,6 +18,20 @@ from lark.exceptions import UnexpectedCharacters
 from lark.lexer import Lexer, Token
 
 
+class _Token(Token):
+    """A Lark `Token` that knows its offsets only: line and column are never read (spans are
+    made of offsets), and not setting them is a tenth of a parse."""
+
+    __slots__ = ()
+    line = column = end_line = end_column = None  # type: ignore[assignment]
+
+
+def _token(kind: str, value: str, start: int, end: int) -> Token:
+    token = str.__new__(_Token, value)
+    token.type, token.value, token.start_pos, token.end_pos = kind, value, start, end
+    return token
+
+
 class GrammarLexer(Lexer):
     """A Lark `Lexer` (the `lexer=` option) for the terminals of one grammar."""
 
@@ -68,5 +82,5 @@ class GrammarLexer(Lexer):
                 value = found.group()
                 if kind in retyped:
                     kind = words.get(value, kind)
-                yield Token(kind, value, pos, None, None, None, None, stop)
+                yield _token(kind, value, pos, stop)
             pos = stop
