@@ -32,8 +32,12 @@ def cpu():
 t0 = cpu()
 import lark
 t1 = cpu()
-from cosmop_lang.syntax.build import _engine, parse_module
+from cosmop_lang.syntax.build import parse_module
 from cosmop_lang.source import Source
+try:
+    from cosmop_lang.syntax.build import _engine
+except ImportError:  # the parser before the embedded transformer
+    from cosmop_lang.syntax.parser import grammar_parser as _engine
 t2 = cpu()
 _engine()
 t3 = cpu()
