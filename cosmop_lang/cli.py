@@ -50,6 +50,7 @@ from pathlib import Path
 
 import typer
 
+from .backend_names import backend_help
 from .errors import CosmopError, UsageError
 
 app = typer.Typer(
@@ -265,13 +266,6 @@ def _check_timeout(timeout: float | None) -> None:
         raise UsageError(f"--timeout must be a positive number of seconds, not {timeout}")
 
 
-def _backend_help() -> str:
-    from .backends.registry import DEFAULT_BACKEND
-
-    return (f"solver backend: yices, z3, cvc5, pysmt:z3|cvc5|yices, smtlib:CMD, portfolio[:A,B]"
-            f" [default: {DEFAULT_BACKEND}, else z3]")
-
-
 SpecArg = typer.Argument(..., help="the .cltl specification (`-`: read it from stdin)",
                          show_default=False, metavar="SPEC")
 SceneOpt = typer.Option(None, "--scene", help="scene file (TOML or JSON) the spec takes")
@@ -280,7 +274,7 @@ MaxTermsOpt = typer.Option(None, "--max-terms", min=1,
                            help="fail early (exit 3) past this many SMT terms [20,000,000]")
 BoundOpt = typer.Option(None, "--bound", "-k",
                         help="bound K (instants 0..K), or `auto` for the smallest with a trace")
-BackendOpt = typer.Option(None, "--backend", "-b", help=_backend_help())
+BackendOpt = typer.Option(None, "--backend", "-b", help=backend_help())
 TimeoutOpt = typer.Option(None, "--timeout", help="seconds for the solver (all of a search)")
 MinBoundOpt = typer.Option(None, "--min-bound", help="with --bound auto: first K tried [0]")
 MaxBoundOpt = typer.Option(None, "--max-bound", help="with --bound auto: last K tried [100]")
@@ -449,19 +443,16 @@ def _explanation_for_cli(result) -> str:
 
 @app.command()
 def backends(fmt: Format = FormatOpt) -> None:
-    """List the solver backends: installed, working, version, logics."""
+    """List the solver backends: installed, working, version, logics; the default marked."""
 
     def body() -> int:
-        from .backends.listing import backend_table
+        from .backends.listing import backend_table, listing_text
 
         rows = backend_table()
         if fmt is Format.json:
             print(json.dumps(rows, indent=2))
         else:
-            for r in rows:
-                state = "ok" if r.get("working") else ("installed" if r.get("installed") else "missing")
-                print(f"{r['name']:<20} {state:<10} {r.get('version') or '-':<14} "
-                      f"{','.join(r.get('logics', []))}")
+            print(listing_text(rows))
         return exitcodes.SUCCESS
 
     guarded(body, json_errors=fmt is Format.json)
@@ -598,16 +589,20 @@ def example(
     rooms: int = typer.Option(9, "--rooms", help="rooms: number of rooms (a square n*n)"),
     size: float = typer.Option(32.0, "--size", help="rooms: side of the square in metres"),
     bound: int | None = typer.Option(None, "--bound", help="rooms: the task's bound (6n-4)"),
+    force: bool = typer.Option(False, "--force",
+                               help="overwrite files there that differ (an edited task.cltl)"),
 ) -> None:
-    """Write a bundled example (task.cltl + scene.toml) into a folder."""
+    """Write a bundled example (task.cltl + scene.toml) into a folder.
+
+    A file already there with other content is not overwritten without --force."""
 
     def body() -> int:
         from .examples import write_cleanup, write_rooms
 
         if name is ExampleName.cleanup:
-            paths = write_cleanup(output)
+            paths = write_cleanup(output, force=force)
         else:
-            paths = write_rooms(rooms, size, output, bound)
+            paths = write_rooms(rooms, size, output, bound, force=force)
         for p in paths:
             print(p)
         return exitcodes.SUCCESS

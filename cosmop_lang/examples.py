@@ -1,12 +1,16 @@
-"""`cosmopc example`: write the bundled Clean Up example, or generate a rooms benchmark."""
+"""`cosmopc example`: write the bundled Clean Up example, or generate a rooms benchmark.
+
+A file already there with other content (a task the user edited) is never overwritten
+unless asked (`force`); the same content is fine, so the command can be run again.
+"""
 
 from __future__ import annotations
 
-import shutil
 from pathlib import Path
 
 from .errors import FileError
 from .resources import data_dir
+from .safe_write import write_new_files
 
 #: The rooms task: be in the goal square (the centre of the top-right room) at the last instant.
 ROOMS_TASK = """\
@@ -22,33 +26,29 @@ spec last({xmin} <= x <= {xmax} & {ymin} <= y <= {ymax})
 """
 
 
-def write_cleanup(out_dir: Path) -> list[Path]:
-    """Copy the Clean Up task and scene into `out_dir`."""
+def write_cleanup(out_dir: Path, *, force: bool = False) -> list[Path]:
+    """Copy the Clean Up task and scene into `out_dir` (see `write_new_files` for `force`)."""
     src = data_dir("examples") / "cleanup"
     out = _mkdir(out_dir)
-    written = []
-    for name in ("task.cltl", "scene.toml"):
-        shutil.copyfile(src / name, out / name)
-        written.append(out / name)
-    return written
+    files = {out / name: (src / name).read_text(encoding="utf-8")
+             for name in ("task.cltl", "scene.toml")}
+    return write_new_files(files, force=force, what="the bundled example")
 
 
-def write_rooms(rooms: int, size_m: float, out_dir: Path, bound: int | None = None) -> list[Path]:
-    """Generate a rooms scene and its task into `out_dir`."""
+def write_rooms(rooms: int, size_m: float, out_dir: Path, bound: int | None = None, *,
+                force: bool = False) -> list[Path]:
+    """Generate a rooms scene and its task into `out_dir` (see `write_new_files` for `force`)."""
     from .scene import rooms as R
+    from .scene.load import dumps_scene
 
     n = R.rooms_grid(rooms)
     fields = R.rooms_task_fields(rooms, size_m)
     fields["K"] = 6 * n - 4 if bound is None else bound
     out = _mkdir(out_dir)
-    scene_path = out / "scene.toml"
-    R.dump_scene(R.rooms_scene(rooms, size_m), scene_path, comment=R.rooms_comment(rooms, size_m))
-    task_path = out / "task.cltl"
-    try:
-        task_path.write_text(ROOMS_TASK.format(**fields), encoding="utf-8")
-    except OSError as e:
-        raise FileError(f"cannot write file: {e.strerror or e}", path=str(task_path)) from None
-    return [task_path, scene_path]
+    scene_text = dumps_scene(R.rooms_scene(rooms, size_m), "toml",
+                             R.rooms_comment(rooms, size_m))
+    files = {out / "task.cltl": ROOMS_TASK.format(**fields), out / "scene.toml": scene_text}
+    return write_new_files(files, force=force, what="the generated example")
 
 
 def _mkdir(path: Path) -> Path:

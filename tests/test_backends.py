@@ -18,6 +18,7 @@ import pytest
 from cosmop_lang.backends import SmtProblem, all_backends, get_backend
 from cosmop_lang.backends.base import Sort, Value
 from cosmop_lang.backends.listing import backend_table
+from cosmop_lang.backends.registry import default_backend
 from cosmop_lang.backends.sexpr import SexprReader, parse, to_value
 from cosmop_lang.backends.smtlib_text import macro_definitions, quoted
 from cosmop_lang.backends.z3_native import Z3Session
@@ -312,9 +313,18 @@ def test_backend_table_lists_and_probes_every_backend() -> None:
     assert set(rows) == {b.name for b in all_backends()}
     assert rows["z3"]["installed"] and rows["z3"]["working"] and rows["z3"]["version"]
     for row in rows.values():
-        assert set(row) == {"name", "installed", "working", "version", "logics", "description",
-                            "problem"}
+        assert set(row) == {"name", "default", "installed", "working", "version", "logics",
+                            "description", "problem"}
         assert row["working"] == (row["installed"] and row["problem"] is None)
+    assert [name for name, row in rows.items() if row["default"]] == [default_backend()]
+
+
+def test_the_help_texts_backend_names_are_the_registrys() -> None:
+    from cosmop_lang import backend_names
+    from cosmop_lang.backends import registry
+
+    assert list(backend_names.FIXED_NAMES) == list(registry._FIXED)
+    assert registry.DEFAULT_BACKEND in backend_names.FIXED_NAMES
 
 
 def test_reader_cuts_output_into_whole_expressions() -> None:

@@ -135,3 +135,13 @@ def test_runner_help() -> None:
     assert proc.returncode == 0
     for flag in ("--tables", "--backends", "--runs", "--out", "--auto", "--quick"):
         assert flag in proc.stdout
+
+
+def test_report_outside_a_git_checkout_says_so(smallest: tuple[dict, Path],
+                                               tmp_path: Path) -> None:
+    doc, _ = smallest
+    git = bench._git_describe(tmp_path)  # an installed copy: no .git beside it
+    assert git == {"commit": None, "dirty": None}
+    text = bench.markdown({**doc, "git": git})
+    assert "- commit: none (not a git checkout)" in text.splitlines()
+    assert "None" not in text

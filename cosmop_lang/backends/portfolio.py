@@ -71,7 +71,11 @@ class PortfolioBackend(Backend):
             raise UsageError(f"the {self.name} backend does not take logic {logic!r}")
         members = [m.name for m in self.running_members()]
         if not members or not self.is_installed():
-            raise BackendError(f"{self.name}: not every member is installed")
+            missing = [m.name for m in self.members if not m.is_installed()]
+            # the user named a solver that is not there: a usage error (exit 2)
+            raise UsageError(f"backend {self.name}: not installed here: "
+                             + (", ".join(missing) or "any member"),
+                             hint="`cosmopc backends` lists the solvers that work here")
         return PortfolioSession(members, logic)
 
 

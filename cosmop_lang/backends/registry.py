@@ -7,13 +7,13 @@ from __future__ import annotations
 
 from collections.abc import Callable
 
+from ..backend_names import DEFAULT_BACKEND, FALLBACK_BACKEND
+from ..backend_names import FAMILIES as _FAMILIES
 from ..errors import UsageError
 from .base import Backend
 
-#: the default: deterministic, and the fastest on our benchmark (docs/benchmarks.md); when it is
-#: not installed, `default_backend()` falls back to z3
-DEFAULT_BACKEND = "yices"
-FALLBACK_BACKEND = "z3"
+__all__ = ["DEFAULT_BACKEND", "FALLBACK_BACKEND", "all_backends", "default_backend",
+           "get_backend", "known_names"]
 
 
 def default_backend() -> str:
@@ -79,8 +79,6 @@ _FIXED: dict[str, Callable[[], Backend]] = {
 
 #: binaries worth listing as `smtlib:` examples (shown whether or not they are installed)
 EXAMPLE_SMTLIB_COMMANDS = ("z3 -in", "yices-smt2 --incremental")
-
-_FAMILIES = "smtlib:CMD (e.g. 'smtlib:z3 -in'), portfolio:A,B,..."
 
 
 def known_names() -> list[str]:

@@ -86,7 +86,10 @@ class SmtLibBackend(Backend):
             raise UsageError(f"the {self.name} backend does not take logic {logic!r}")
         path = self.executable()
         if path is None:
-            raise BackendError(f"{self.name}: cannot find the program {self.argv[0]!r}")
+            # the user named a program that is not there: a usage error (exit 2), not a bug
+            raise UsageError(f"backend {self.name}: cannot find the program {self.argv[0]!r}",
+                             hint="is it installed and on PATH? `cosmopc backends` lists the "
+                                  "solvers that work here")
         return PipeSession([path, *self.argv[1:]], logic, self.name)
 
 

@@ -8,12 +8,13 @@ to the importing file; each imported file keeps its own `Source`, so errors name
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any
 
 from ..errors import NameError_, UsageError
 from ..ir import program as P
 from ..scene.model import Scene
-from ..source import Source, Span
+from ..source import Span
 
 BASE_TYPES = ("bool", "int", "real")
 
@@ -71,6 +72,9 @@ class SymbolTable:
     specs: list[P.SpecDecl] = field(default_factory=list)
     bound: P.BoundDecl | None = None
     scenes: dict[str, tuple[P.SceneDecl, Scene | None]] = field(default_factory=dict)
+    #: scene name -> where the user's own file asks for it: its `scene` line, else the `import`
+    #: that brings in the library declaring it (errors about a missing scene point there)
+    scene_requests: dict[str, Span] = field(default_factory=dict)
     _where: dict[str, Span] = field(default_factory=dict)
 
     def declare(self, name: str, span: Span, what: str) -> None:
@@ -98,6 +102,16 @@ class SymbolTable:
     def where(self, name: str) -> Span | None:
         return self._where.get(name)
 
+    def missing_scene(self, name: str, used: Span) -> UsageError:
+        """The error for a use (at `used`) of the scene `name` when no scene file was given,
+        located in the user's file, never inside an installed library."""
+        span = self.scene_requests.get(name)
+        spans = [span] if span is not None else [used]
+        if span is not None and used.source is span.source and used.start != span.start:
+            spans.append(used)
+        return UsageError(f"this spec uses the scene `{name}`: pass one with --scene FILE",
+                          spans)
+
     def all_names(self) -> list[str]:
         return list(self._where)
 
@@ -111,9 +125,36 @@ def collect(
     for module in modules:
         for decl in module.decls:
             _collect_decl(table, decl, pending_vars, scenes)
+    if modules:
+        table.scene_requests = _scene_requests(modules)
     for decl in pending_vars:
         _declare_var(table, decl)
     return table
+
+
+def _scene_requests(modules: list[P.Module]) -> dict[str, Span]:
+    """Where the main module (loaded last) asks for each scene: `scene NAME` if it says so,
+    else the first of its imports whose library declares NAME, directly or by its imports."""
+    by_name = {Path(m.source.name).stem: m for m in modules[:-1]}
+
+    def declared(module: P.Module, seen: set[str]) -> set[str]:
+        names = {d.name for d in module.decls if isinstance(d, P.SceneDecl)}
+        for d in module.decls:
+            if isinstance(d, P.ImportDecl) and d.name in by_name and d.name not in seen:
+                seen.add(d.name)
+                names |= declared(by_name[d.name], seen)
+        return names
+
+    main = modules[-1]
+    requests: dict[str, Span] = {}
+    for decl in main.decls:
+        if isinstance(decl, P.SceneDecl):
+            requests.setdefault(decl.name, decl.span)
+    for decl in main.decls:
+        if isinstance(decl, P.ImportDecl) and decl.name in by_name:
+            for name in declared(by_name[decl.name], {decl.name}):
+                requests.setdefault(name, decl.span)
+    return requests
 
 
 def _collect_decl(
@@ -225,9 +266,7 @@ def resolve_set(table: SymbolTable, ref: P.SetRef) -> SetInfo:
         return info
     head = ref.path[0]
     if head in table.scenes and table.scenes[head][1] is None:
-        raise UsageError(
-            f"this spec uses the scene `{head}`: pass one with --scene FILE", ref.span
-        )
+        raise table.missing_scene(head, ref.span)
     if head in table.scenes:
         raise NameError_(
             f"`{name}` is not a set of the scene; the scene's sets are "

@@ -17,7 +17,7 @@ from typing import Any
 
 from ..checks import types as T
 from ..checks.symbols import SymbolTable, VarInfo, resolve_set, suggest
-from ..errors import InputError, NameError_, TypeError_, UsageError
+from ..errors import InputError, NameError_, TypeError_
 from ..ir import program as P
 from ..ir.nodes import BINARY_TEMPORAL, UNARY_TEMPORAL, Interner, Node, walk_postorder
 from ..scene.model import Scene
@@ -174,8 +174,7 @@ class Expander:
         if name in t.scenes:
             _decl, scene = t.scenes[name]
             if scene is None:
-                raise UsageError(f"this spec uses the scene `{name}`: pass one with --scene FILE",
-                                 node.span)
+                raise t.missing_scene(name, node.span)
             return Rec(scene, name)
         if name in t.sets:
             raise TypeError_(f"`{name}` is a set; quantify over it (`forall x in {name}: ...`)",

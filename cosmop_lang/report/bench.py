@@ -347,6 +347,10 @@ def overall_status(runs: list[dict[str, Any]]) -> str:
 
 
 def _git_describe(repo: Path) -> dict[str, Any]:
+    """The checkout's commit and whether it has changes; None for an installed copy (whose
+    folder may lie inside some other repository: that one's commit would be wrong)."""
+    if not (repo / ".git").exists():
+        return {"commit": None, "dirty": None}
     try:
         head = subprocess.run(["git", "rev-parse", "HEAD"], cwd=repo, capture_output=True, check=False,
                               text=True, timeout=10).stdout.strip()
@@ -572,7 +576,7 @@ def _merged_lines(doc: dict[str, Any]) -> list[str]:
     if not merged:
         return []
     what = "; ".join(" ".join(str(x) for x in r) for r in merged.get("replaced", []))
-    commit = merged.get("rerun_git", {}).get("commit")
+    commit = merged.get("rerun_git", {}).get("commit") or "none: not a git checkout"
     line = (f"- merged: {merged.get('why', '')}; re-run on {merged.get('rerun_date')} with "
             f"`{merged.get('rerun_command')}` (commit {commit}): {what}")
     return [line]
@@ -584,6 +588,13 @@ def _cache_text(cmd: dict[str, Any]) -> str:
     if cmd.get("env_PYTHONDONTWRITEBYTECODE"):
         return "none written (PYTHONDONTWRITEBYTECODE set): modules without .pyc compile each run"
     return "the environment's"
+
+
+def _commit_line(git: dict[str, Any], dirty: str) -> str:
+    """`- commit: HASH`, or what there is instead (an installed copy has no git history)."""
+    if not git.get("commit"):
+        return "- commit: none (not a git checkout)"
+    return f"- commit: {git['commit']}{dirty}"
 
 
 def markdown(doc: dict[str, Any]) -> str:
@@ -612,7 +623,7 @@ def markdown(doc: dict[str, Any]) -> str:
         (f"- machine: {mach.get('processor')}, {mach.get('cpus')} CPUs, Python "
          f"{mach.get('python')}; load average at start {mach.get('loadavg_start')}, at end "
          f"{mach.get('loadavg_end')}"),
-        f"- commit: {git.get('commit')}{dirty}",
+        _commit_line(git, dirty),
         *_merged_lines(doc),
         legend,
         "",

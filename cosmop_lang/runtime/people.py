@@ -19,6 +19,7 @@ import numpy as np
 
 from ..errors import InputError
 from ..scene.model import MovingObstacle, Scene
+from ..wording import counted
 from .geometry import Rects, points_rects_distance, segment_rect_overlap
 
 BEHAVIOURS = ("straight", "random", "crossing", "parked")
@@ -112,7 +113,8 @@ def generate_people(
                 continue
             break
         else:
-            raise InputError(f"cannot place {n} people in the free space of {scene.name}")
+            raise InputError(f"cannot place {counted(n, 'person', 'people')} in the free space "
+                             f"of {scene.name}")
         taken.append((float(p[0]), float(p[1])))
         people.append(
             PersonSpec(
