@@ -232,6 +232,20 @@ def goto_can_leave(scene: Scene, x: Fraction | int, y: Fraction | int, margin: F
                for x0, x1, y0, y1 in goto_boxes(scene, margin))
 
 
+def standing_distance_line(overall: float, moving: float) -> str | None:
+    """What the summary says of the least distance over the whole run, stops included, when it
+    is below the least distance while moving (the summary's own figure): people may walk into
+    a robot that stands still, which passive safety allows."""
+    if not math.isfinite(overall) or overall >= moving:
+        return None
+    if overall < 0:
+        return (f"people walked into the robot while it stood still (by up to {-overall:.1f} "
+                "mm), which passive safety allows: it asks only that the robot not move into "
+                "anyone")
+    return (f"people came within {overall:.1f} mm of the robot while it stood still, which "
+            "passive safety allows")
+
+
 def run_command(spec: Source, scene: Scene, *, plan_path: Path | None, consts: dict[str, Fraction],
                 bound: int | None, backend: str | None, timeout: float | None, humans: int,
                 seed: int, limits: dict[str, str], log_path: Path | None,
@@ -291,11 +305,16 @@ def run_command(spec: Source, scene: Scene, *, plan_path: Path | None, consts: d
 
         animate_run(scene, result, animate_path)
     lines = notes + [result.summary()]
-    lines.append(f"least distance to any obstacle while moving: {result.min_distance_moving:.1f} "
-                 f"mm (people may walk into a stopped robot: overall {result.min_distance:.1f} mm)")
+    standing = standing_distance_line(result.min_distance, result.min_distance_moving)
+    if standing:
+        lines.append(standing)
     for v in result.violations[:10]:
         lines.append(f"safety violation: {v}")
     if result.message:
         lines.append(result.message)
+    for what, path in (("the run's picture", plot_path), ("the animation", animate_path),
+                       ("the cycle-by-cycle log", log_path)):
+        if path is not None:
+            lines.append(f"wrote {what}: {path}")
     code = exitcodes.SUCCESS if result.completed and result.safe else exitcodes.RUN_FAILED
     return code, "\n".join(lines)

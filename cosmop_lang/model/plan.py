@@ -58,19 +58,12 @@ def extract_plan(program: Any, trace: Trace) -> list[dict[str, Any]] | None:
     return plan
 
 
-def plan_text(plan: list[dict[str, Any]]) -> str:
-    """`1  GoTo  (-2000, -500, 0)` per step."""
-    lines = []
-    width = max((len(_label(s)) for s in plan), default=4)
-    for s in plan:
-        pose = s["pose"]
-        where = "(" + ", ".join(str(v) for v in pose) + ")" if pose is not None else ""
-        lines.append(f"{s['step']:>3}  {_label(s):<{width}}  {where}")
-    return "\n".join(lines)
+def plan_text(plan: list[dict[str, Any]], trace: Trace | None = None) -> str:
+    """The plan as a text table with headers and units (`plan_table.plan_table`); with the
+    trace, the spec's own variables are columns too."""
+    from .plan_table import plan_table
 
-
-def _label(step: dict[str, Any]) -> str:
-    return step["primitive"] + (f"[{', '.join(step['args'])}]" if step["args"] else "")
+    return plan_table(plan, trace)
 
 
 def initial_state_json(trace: Trace) -> dict[str, Any]:

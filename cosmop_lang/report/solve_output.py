@@ -32,7 +32,7 @@ def result_text(result: SolveResult) -> str:
         if result.plan is not None:
             from ..model.plan import plan_text
 
-            lines.append(plan_text(result.plan))
+            lines.append(plan_text(result.plan, result.states))
         else:
             assert result.states is not None
             lines.append(trace_table(result.states))

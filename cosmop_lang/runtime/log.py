@@ -11,6 +11,8 @@ import math
 from dataclasses import asdict, dataclass, field
 from typing import Any
 
+from ..wording import counted
+
 
 @dataclass(frozen=True)
 class Violation:
@@ -108,8 +110,9 @@ class RunResult:
         """One line for people: outcome, time, safety."""
         state = "completed" if self.completed else "NOT completed"
         return (
-            f"{state}: {self.steps_done}/{self.steps_total} steps in {self.sim_time:.1f} s, "
-            f"{len(self.violations)} safety violations, {len(self.replans)} replans, "
+            f"{state}: {self.steps_done}/{self.steps_total} steps in {self.sim_time:.1f} s of "
+            f"simulated time, {counted(len(self.violations), 'safety violation')}, "
+            f"{counted(len(self.replans), 'replan')}, "
             f"least distance while moving {self.min_distance_moving:.1f} mm"
         )
 

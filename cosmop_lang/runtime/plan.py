@@ -26,7 +26,8 @@ from .world import ObjectState
 
 __all__ = ["PLAN_FORMAT", "Plan", "PlanStep", "load_plan", "parse_plan", "validate_steps"]
 
-PRIMITIVES = {"GoTo": 0, "Push": 1, "PickUp": 1, "Leave": 1}  # name -> number of args
+#: name -> number of args; Stay is the idle step of stdlib/cosmop_stay.cltl
+PRIMITIVES = {"GoTo": 0, "Push": 1, "PickUp": 1, "Leave": 1, "Stay": 0}
 #: plan poses may be off the scene's by this much (rounding in the solver's output), mm / deg
 PLAN_TOLERANCE = 1.0
 
@@ -134,6 +135,8 @@ def validate_steps(
             _check_grip(
                 step, name, prev_pose, prev_objects, sides[name], agent, where, path, tolerance
             )
+        elif step.primitive == "Stay":
+            _check_stay(prev_pose, step.pose, where, path, tolerance)
         _check_objects(step, prev_objects, sides, agent, where, path, tolerance)
         steps.append(step)
         prev_pose, prev_objects = step.pose, step.objects
@@ -251,6 +254,16 @@ def _inside(pose: tuple[float, float, float], scene: Scene, where: str, path: st
             "inside the workspace",
             path=path,
         )
+
+
+def _check_stay(before: tuple[float, float, float], after: tuple[float, float, float],
+                where: str, path: str | None, tol: float) -> None:
+    """A Stay leaves the pose as it was."""
+    if math.hypot(after[0] - before[0], after[1] - before[1]) > tol or \
+            angle_between(after[2], before[2]) > tol:
+        raise PlanError(f"{where}: field 'pose': a Stay keeps the pose "
+                        f"({before[0]:g}, {before[1]:g}, {before[2]:g}), not "
+                        f"({after[0]:g}, {after[1]:g}, {after[2]:g})", path=path)
 
 
 def _check_push(

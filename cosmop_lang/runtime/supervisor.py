@@ -248,6 +248,10 @@ class Supervisor:
             return self._goto(step, nxt)
         if step.primitive == "Push":
             return self._push(step)
+        if step.primitive == "Stay":  # the idle step of stdlib/cosmop_stay.cltl: one stopped cycle
+            start_t = self.world.t
+            self._cycle(brake_command(self.world.robot, self.world.limits))
+            return self._record(step, start_t, "done", "", None)
         return self._grip(step)
 
     def _goto(self, step: PlanStep, nxt: PlanStep | None) -> StepRecord:
