@@ -59,21 +59,22 @@ def plan_table(plan: list[dict[str, Any]], trace: Trace | None = None) -> str:
     """The plan as a table (see the module docstring); `trace` gives the spec's own variables
     (step k shows their values at instant k, after its action)."""
     extra = own_variables(trace) if trace is not None else []
-    header = ["step", "primitive", "x (mm)", "y (mm)", "heading (deg)", *(c for c, _ in extra)]
+    has_pose = any(s["pose"] is not None for s in plan)
+    pose_columns = ["x (mm)", "y (mm)", "heading (deg)"] if has_pose else []
+    header = ["step", "primitive", *pose_columns, *(c for c, _ in extra)]
     rows: list[list[str]] = []
     for s in plan:
         pose = s["pose"]
         where = ([str(pose[0]), str(pose[1]), heading_text(pose[2])] if pose is not None
                  else ["", "", ""])
         values = [text_value(trace.values[key][s["step"]]) for _, key in extra] if trace else []
-        rows.append([str(s["step"]), _label(s), *where, *values])
+        rows.append([str(s["step"]), _label(s), *(where if has_pose else []), *values])
     rows = _collapse_waits(rows, plan)
     table = [header, *rows]
     widths = [max(len(r[i]) for r in table) for i in range(len(header))]
     left = {1}  # the primitive column reads left-aligned; numbers right-aligned
     lines = ["  ".join(c.ljust(w) if i in left else c.rjust(w)
                        for i, (c, w) in enumerate(zip(r, widths))).rstrip() for r in table]
-    has_pose = any(s["pose"] is not None for s in plan)
     return "\n".join(lines + ([LEGEND] if has_pose else []))
 
 
