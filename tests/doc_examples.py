@@ -6,8 +6,8 @@ of the bundled `examples/`):
 * a `cltl` (or `toml`, `json`) block whose first line is `// NAME.cltl` (`# NAME.toml`): the file
   NAME is written with the block's text;
 * an HTML comment `<!-- file NAME` ... `-->`: a file too, for inputs the text does not show;
-* a `console` block: lines `$ cosmopc ARGS` each followed by the output it prints (stdout and
-  stderr as a terminal shows them). `$ .venv/bin/cosmopc` is the same command. A comment after
+* a `console` block: lines `$ cosmopc ARGS` each followed by the output it prints (stdout,
+  then stderr). `$ .venv/bin/cosmopc` is the same command. A comment after
   the command may say `exit N` (the exit code expected; 0 otherwise). `| grep [-v] WORD` after
   the command filters the lines. In the output, a line `...` stands for any lines, and `...`
   inside a line for any text; timings (`"compile_s": 0.01`, `"seconds": ...`) never compare.
@@ -147,7 +147,8 @@ def filtered(output: str, grep: tuple[bool, str] | None) -> str:
 
 
 def cosmopc(args: list[str]) -> tuple[int, str]:
-    """Run cosmopc in-process: its exit code, and stdout and stderr in the order written."""
+    """Run cosmopc in-process: its exit code, and its stdout followed by its stderr (the order
+    a terminal shows when the diagnostics come after the results, as they do in cosmopc)."""
     from typer.testing import CliRunner
 
     from cosmop_lang.cli import app
@@ -155,7 +156,7 @@ def cosmopc(args: list[str]) -> tuple[int, str]:
     result = CliRunner().invoke(app, args)
     if result.exception is not None and not isinstance(result.exception, SystemExit):
         raise result.exception
-    return result.exit_code, result.output
+    return result.exit_code, result.stdout + result.stderr
 
 
 def update(document: Path, folder: Path) -> list[str]:
@@ -181,7 +182,8 @@ def update(document: Path, folder: Path) -> list[str]:
                 if code != command.exit_code:
                     problems.append(f"{document.name}:{command.line}: exit {code}")
                 if not any("..." in e for e in command.expected):
-                    new = [line.rstrip() for line in output.rstrip("\n").split("\n")]
+                    new = [line.rstrip() for line in output.rstrip("\n").split("\n")
+                           ] if output.strip() else []
                     replaced[command.line] = (len(command.expected), new)
     finally:
         os.chdir(here)
