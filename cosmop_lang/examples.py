@@ -44,9 +44,9 @@ def write_rooms(rooms: int, size_m: float, out_dir: Path, bound: int | None = No
     n = R.rooms_grid(rooms)
     fields = R.rooms_task_fields(rooms, size_m)
     fields["K"] = 6 * n - 4 if bound is None else bound
-    out = _mkdir(out_dir)
     scene_text = dumps_scene(R.rooms_scene(rooms, size_m), "toml",
                              R.rooms_comment(rooms, size_m))
+    out = _mkdir(out_dir)  # only once the scene is known to be valid
     files = {out / "task.cltl": ROOMS_TASK.format(**fields), out / "scene.toml": scene_text}
     return write_new_files(files, force=force, what="the generated example")
 
