@@ -509,7 +509,8 @@ def plot(
 @app.command()
 def bench(
     tables: str = typer.Option("II,III,IV,V", "--tables", help="paper tables to run"),
-    backends: str = typer.Option("z3,yices", "--backends", help="backends, comma-separated"),
+    backends: str = typer.Option("z3,yices", "--backends",
+                                 help="backends to time, comma-separated, named as for --backend"),
     runs: int = typer.Option(3, "--runs", "-n", min=1, help="runs per row and backend"),
     out: Path = typer.Option(Path("bench-results"), "--out", "-o", help="output folder"),
     auto: bool = typer.Option(False, "--auto", help="also time --bound auto per row"),

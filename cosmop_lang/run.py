@@ -285,12 +285,9 @@ def run_command(spec: Source, scene: Scene, *, plan_path: Path | None, consts: d
     result = run_plan(scene, steps, humans=humans, seed=seed, limits=limits, replan=replanner,
                       initial=initial)
     if log_path is not None:
-        try:
-            log_path.write_text(result.to_json(indent=1) + "\n", encoding="utf-8")
-        except OSError as e:
-            from .errors import UsageError
+        from .safe_write import write_atomic
 
-            raise UsageError(f"cannot write {log_path}: {e.strerror or e}") from None
+        write_atomic(log_path, result.to_json(indent=1) + "\n")
     if plot_path is not None:
         from .report.plot import plot_run
 
