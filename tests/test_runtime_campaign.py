@@ -4,9 +4,10 @@ executed among 0, 3 and 6 people with the compiler replanning (what `cosmopc run
 Each scene is solved once per module (with `RUN_CONSTS`, as `cosmopc run` solves) and its plan
 shared by every seed; the runs go to two worker processes. Checked: no passive-safety violation
 in any run, nothing touched while moving, the task completed in at least 95% of the runs, and
-identical logs for identical seeds (a replanned run included). Default: 20 seeds for 3 and 6
-people (with nobody the seed plays no part: one run, and a second seed gives the same log);
-`-m slow`: 100 seeds each. The figures are printed (`-s` shows them).
+identical logs for identical seeds (a replanned run when there is one). Default: 5 seeds for 3
+and 6 people (with nobody the seed plays no part: one run, and a second seed gives the same
+log); `-m slow`: 100 seeds each, the soak run (20 seeds were a third of the default test run's
+CPU time). The figures are printed (`-s` shows them).
 """
 
 from __future__ import annotations
@@ -30,7 +31,7 @@ from cosmop_lang.scene.load import load_scene
 from cosmop_lang.scene.model import Scene
 from cosmop_lang.source import Source
 
-SEEDS = 20
+SEEDS = 5
 SLOW_SEEDS = 100
 MIN_COMPLETION = 0.95
 
