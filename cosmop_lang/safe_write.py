@@ -1,15 +1,13 @@
 """Writing files without losing a user's work: atomic replacement, and no silent overwrite.
 
-`write_atomic` puts the text in a temporary file in the same folder, fsyncs it and renames it
-over the target, so a reader never sees half a file and a crash leaves the old one whole.
+`write_atomic` (`outputs.write_text_atomic`) puts the text in a temporary file in the same
+folder, fsyncs it and renames it over the target, so a crash leaves the old one whole.
 `write_new_files` writes a set of generated files, refusing (before writing any of them) when
 one already exists with other content, unless told to overwrite.
 """
 
 from __future__ import annotations
 
-import os
-import tempfile
 from collections.abc import Mapping
 from pathlib import Path
 
@@ -18,30 +16,9 @@ from .errors import FileError
 
 def write_atomic(path: Path, text: str) -> None:
     """Replace `path` by `text` (UTF-8) atomically: temp file + fsync + os.replace."""
-    path = Path(path)
-    folder = path.parent if str(path.parent) else Path(".")
-    try:
-        fd, temp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=folder)
-    except OSError as e:
-        raise FileError(f"cannot write file: {e.strerror or e}", path=str(path)) from None
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8", newline="") as f:
-            f.write(text)
-            f.flush()
-            os.fsync(f.fileno())
-        if path.exists():  # keep the permissions of the file we replace
-            os.chmod(temp, path.stat().st_mode & 0o7777)
-        else:
-            umask = os.umask(0)
-            os.umask(umask)
-            os.chmod(temp, 0o666 & ~umask)
-        os.replace(temp, path)
-    except OSError as e:
-        try:
-            os.unlink(temp)
-        except OSError:
-            pass
-        raise FileError(f"cannot write file: {e.strerror or e}", path=str(path)) from None
+    from .outputs import write_text_atomic
+
+    write_text_atomic(path, text)
 
 
 def _differs(path: Path, text: str) -> bool:
