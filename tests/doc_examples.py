@@ -160,8 +160,9 @@ def cosmopc(args: list[str]) -> tuple[int, str]:
 
 
 def update(document: Path, folder: Path) -> list[str]:
-    """Rewrite the outputs shown in `document` with what the commands print now (in `folder`),
-    except those with a `...`; the commands whose exit code differs from their comment."""
+    """Rewrite the outputs shown in `document` that differ from what the commands print now (in
+    `folder`), except those with a `...`; the commands whose exit code differs from their
+    comment."""
     import os
 
     prepare_folder(folder)
@@ -181,7 +182,8 @@ def update(document: Path, folder: Path) -> list[str]:
                 output = filtered(output, command.grep)
                 if code != command.exit_code:
                     problems.append(f"{document.name}:{command.line}: exit {code}")
-                if not any("..." in e for e in command.expected):
+                if not matches(command.expected, output) and \
+                        not any("..." in e for e in command.expected):
                     new = [line.rstrip() for line in output.rstrip("\n").split("\n")
                            ] if output.strip() else []
                     replaced[command.line] = (len(command.expected), new)
