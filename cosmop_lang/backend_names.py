@@ -21,6 +21,6 @@ FAMILIES = "smtlib:CMD (e.g. 'smtlib:z3 -in'), portfolio:A,B,..."
 def backend_help() -> str:
     """The help text of every `--backend` option."""
     others = [n for n in FIXED_NAMES if n != DEFAULT_BACKEND]
-    return (f"solver: {DEFAULT_BACKEND} (the default; {FALLBACK_BACKEND} if {DEFAULT_BACKEND} is "
-            f"missing), {', '.join(others)}, smtlib:CMD for any SMT-LIB2 binary, or "
-            "portfolio:A,B; `cosmopc backends` lists what works here")
+    return (f"solver [default: {DEFAULT_BACKEND}, else {FALLBACK_BACKEND}]: {DEFAULT_BACKEND}, "
+            f"{', '.join(others)}, smtlib:CMD for any SMT-LIB2 binary, or portfolio:A,B; "
+            "`cosmopc backends` lists what works here")

@@ -239,5 +239,5 @@ def test_backends_has_a_header_and_marks_the_default() -> None:
 def test_every_backend_option_lists_the_backends_and_the_default(command: str) -> None:
     help_text = " ".join(run_cli(command, "--help").stdout.split())
     assert "-b, --backend" in help_text
-    assert "solver: yices (the default; z3 if yices is missing), z3, cvc5," in help_text
+    assert "solver [default: yices, else z3]: yices, z3, cvc5," in help_text
     assert "smtlib:CMD" in help_text and "portfolio:A,B" in help_text
