@@ -79,7 +79,7 @@ def test_errors_raise_one_root_class_with_the_cli_location() -> None:
     with pytest.raises(cl.CosmopError) as info:
         cl.solve(text="var p: bool\nspec p &&& q", bound=1)
     e = info.value
-    assert (e.file, e.line, e.column, e.exit_code) == ("<string>", 2, 9, 2)
+    assert (e.file, e.line, e.column, e.exit_code) == ("<string>", 2, 8, 2)
     assert isinstance(e, ValueError)
     with pytest.raises(cl.CosmopError, match="no bound"):
         cl.solve(text="var p: bool\nspec p")

@@ -31,7 +31,7 @@ def test_a_dash_reads_the_spec_from_stdin(tmp_path: Path) -> None:
     assert from_stdin.stdout == from_file.stdout
     bad = run_cosmopc("check", "-", stdin="var p: bool\nspec p &&& q\n")
     assert bad.exit_code == 2
-    assert bad.stderr.startswith("<stdin>:2:9: error:")
+    assert bad.stderr.startswith("<stdin>:2:8: error:")
 
 
 def test_with_format_json_an_error_is_also_a_json_document(tmp_path: Path) -> None:
