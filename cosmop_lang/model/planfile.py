@@ -18,6 +18,7 @@ from typing import Any
 from ..errors import PlanError
 from ..outputs import write_text_atomic
 from ..source import Source
+from ..wording import counted
 from .plan import initial_state_json
 from .trace import Trace, dumps, json_value
 
@@ -84,7 +85,8 @@ def check_document(data: Any, path: str | None = None) -> None:
     if not isinstance(data["plan"], list):
         raise PlanError(f"'plan' must be a list of steps, not {kind_of(data['plan'])}", path=path)
     if len(data["plan"]) > bound:
-        raise PlanError(f"the plan has {len(data['plan'])} steps, more than its bound {bound}",
+        raise PlanError(f"the plan has {counted(len(data['plan']), 'step')}, more than its bound "
+                        f"{bound}",
                         path=path)
     consts = data.get("consts", {})
     if not isinstance(consts, dict) or not all(
