@@ -611,6 +611,24 @@ def example(
     guarded(body)
 
 
+@app.command()
+def fmt(
+    files: list[Path] = typer.Argument(..., help="the .cltl files to format", show_default=False,
+                                       metavar="FILE..."),
+    check_only: bool = typer.Option(False, "--check",
+                                    help="change nothing; exit 1 if a file would change"),
+    diff: bool = typer.Option(False, "--diff", help="print a unified diff; change nothing"),
+) -> None:
+    """Format .cltl files in the canonical layout (in place, verified, atomic)."""
+
+    def body() -> int:
+        from .format.files import format_paths
+
+        return format_paths(files, check=check_only, diff=diff, out=print, err=_err)
+
+    guarded(body)
+
+
 if __name__ != "__main__":  # imported, not run: give the importer its handlers back
     for _sig, _handler in _IMPORT_HANDLERS.items():
         signal.signal(_sig, _handler)
