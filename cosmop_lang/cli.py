@@ -239,13 +239,20 @@ def _load(spec: Path, scene: Path | None, consts: list[str] | None = None):
     from .api import load
 
     source = _spec_source(spec)
+    given = scene
+    if scene is None and str(spec) != "-":
+        # the scene-finding rule (scene.locate): a `// scene:` comment, a cosmop.toml beside it
+        from .scene.locate import locate_scene
+
+        found = locate_scene(spec, source.text)
+        scene = found.path if found is not None else None
     scene_obj = None
     if scene is not None:
         from .scene.load import load_scene
 
         scene_obj = load_scene(scene)
     loaded = load(source, scene=scene_obj, consts=_const_values(consts))
-    if scene is not None and not loaded.program.table.scenes:
+    if given is not None and not loaded.program.table.scenes:
         _err(f"warning: --scene {scene} is ignored: {spec} declares no scene")
     return loaded
 
@@ -627,6 +634,23 @@ def fmt(
         return format_paths(files, check=check_only, diff=diff, out=print, err=_err)
 
     guarded(body)
+
+
+@app.command()
+def lsp(
+    tcp: str | None = typer.Option(None, "--tcp", metavar="HOST:PORT",
+                                   help="listen on TCP instead of stdio (for debugging)"),
+) -> None:
+    """Run the language server (diagnostics, hover, completion, formatting, ...) on stdio."""
+    try:
+        from .lsp.server import serve
+    except ImportError as e:
+        _err(f"error: the language server needs pygls: pip install 'cosmop-lang[lsp]' ({e})")
+        raise typer.Exit(exitcodes.INPUT_ERROR) from None
+    if tcp is not None and not tcp.rpartition(":")[2].isdigit():
+        _err(f"error: --tcp takes HOST:PORT, not {tcp!r}")
+        raise typer.Exit(exitcodes.INPUT_ERROR)
+    serve(tcp)
 
 
 if __name__ != "__main__":  # imported, not run: give the importer its handlers back

@@ -1,4 +1,5 @@
-"""`cosmopc example`: write the bundled Clean Up example, or generate a rooms benchmark.
+"""`cosmopc example`: write the bundled Clean Up example, or generate a rooms benchmark, each
+with a `cosmop.toml` naming its scene.
 
 A file already there with other content (a task the user edited) is never overwritten
 unless asked (`force`); the same content is fine, so the command can be run again.
@@ -25,6 +26,10 @@ bound {K}
 spec last({xmin} <= x <= {xmax} & {ymin} <= y <= {ymax})
 """
 
+#: the `cosmop.toml` beside an example's task: the CLI and the language server find the scene
+#: by it (`scene.locate`)
+CONFIG = '# cosmopc and its language server read the scene of task.cltl here\nscene = "scene.toml"\n'
+
 
 def write_cleanup(out_dir: Path, *, force: bool = False) -> list[Path]:
     """Copy the Clean Up task and scene into `out_dir` (see `write_new_files` for `force`)."""
@@ -32,6 +37,7 @@ def write_cleanup(out_dir: Path, *, force: bool = False) -> list[Path]:
     out = _mkdir(out_dir)
     files = {out / name: (src / name).read_text(encoding="utf-8")
              for name in ("task.cltl", "scene.toml")}
+    files[out / "cosmop.toml"] = CONFIG
     return write_new_files(files, force=force, what="the bundled example")
 
 
@@ -47,7 +53,8 @@ def write_rooms(rooms: int, size_m: float, out_dir: Path, bound: int | None = No
     scene_text = dumps_scene(R.rooms_scene(rooms, size_m), "toml",
                              R.rooms_comment(rooms, size_m))
     out = _mkdir(out_dir)  # only once the scene is known to be valid
-    files = {out / "task.cltl": ROOMS_TASK.format(**fields), out / "scene.toml": scene_text}
+    files = {out / "task.cltl": ROOMS_TASK.format(**fields), out / "scene.toml": scene_text,
+             out / "cosmop.toml": CONFIG}
     return write_new_files(files, force=force, what="the generated example")
 
 

@@ -1,0 +1,492 @@
+"""`cosmopc lsp`: the language server (pygls), over stdio or TCP.
+
+Diagnostics on open, change and save; hover; go to definition; references; completion;
+document symbols; rename (in the file and its importers in the workspace); formatting (the
+formatter of `cosmop_lang.format`); quick fixes for hints that name one; and the command
+`cosmop.solve`, which solves the document and writes its trace (and plan) to a JSON file.
+Settings (initializationOptions, or `cosmop` in workspace/didChangeConfiguration): `scene`
+(a path) and `const` (name -> number).
+"""
+
+from __future__ import annotations
+
+import json
+import re
+import tempfile
+from pathlib import Path
+from typing import Any
+
+from lsprotocol import types as T
+from pygls.lsp.server import LanguageServer
+from pygls.uris import from_fs_path, to_fs_path
+
+from ..errors import CosmopError
+from ..ir import program as P
+from .analysis import Analysis, Workspace
+from .features import completions, hover
+from .index import NameIndex, build_index
+from .positions import LineIndex
+
+SOLVE_COMMAND = "cosmop.solve"
+_NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
+_KINDS = {"keyword": T.CompletionItemKind.Keyword, "variable": T.CompletionItemKind.Variable,
+          "constant": T.CompletionItemKind.Constant, "set": T.CompletionItemKind.Struct,
+          "element": T.CompletionItemKind.EnumMember, "enum": T.CompletionItemKind.Enum,
+          "function": T.CompletionItemKind.Function, "module": T.CompletionItemKind.Module,
+          "field": T.CompletionItemKind.Field}
+
+
+class CosmopServer(LanguageServer):
+    """The server, its workspace caches and the last analysis of every open document."""
+
+    def __init__(self) -> None:
+        from .. import __version__
+
+        super().__init__("cosmop-lsp", __version__,
+                         text_document_sync_kind=T.TextDocumentSyncKind.Incremental)
+        self.cosmop = Workspace()
+        self.analyses: dict[str, tuple[Analysis, NameIndex]] = {}
+
+    # ---- documents ----
+    def text_of(self, uri: str) -> str:
+        return self.workspace.get_text_document(uri).source
+
+    def analyse(self, uri: str) -> tuple[Analysis, NameIndex]:
+        """Analyse a document and publish its diagnostics; the last good index is kept while
+        the text does not parse."""
+        text = self.text_of(uri)
+        path = _path(uri)
+        if path is not None:
+            self.cosmop.open_texts[str(path.resolve())] = text
+        analysis = self.cosmop.analyse(path, text)
+        if analysis.module is not None:
+            index = build_index(analysis.modules)
+        else:
+            previous = self.analyses.get(uri)
+            index = previous[1] if previous else NameIndex()
+        self.analyses[uri] = (analysis, index)
+        lines = LineIndex(text)
+        diagnostics = []
+        for d in analysis.diagnostics:
+            data = None
+            if d.fix is not None:
+                data = {"title": d.fix.title, "range": _range_json(lines, d.fix.start, d.fix.end),
+                        "newText": d.fix.new_text}
+            diagnostics.append(T.Diagnostic(
+                range=_range(lines, d.start, d.end), message=d.message,
+                severity=T.DiagnosticSeverity(d.severity), source="cosmopc", data=data))
+        self.text_document_publish_diagnostics(
+            T.PublishDiagnosticsParams(uri=uri, diagnostics=diagnostics))
+        return analysis, index
+
+    def current(self, uri: str) -> tuple[Analysis, NameIndex]:
+        found = self.analyses.get(uri)
+        if found is None or found[0].source.text != self.text_of(uri):
+            return self.analyse(uri)
+        return found
+
+    def reanalyse_importers(self, uri: str) -> None:
+        """Re-check the open documents that import the one that changed."""
+        path = _path(uri)
+        if path is None:
+            return
+        key = str(path.resolve())
+        for other, (analysis, _) in list(self.analyses.items()):
+            if other != uri and any(str(Path(m.source.name).resolve()) == key
+                                    for m in analysis.modules[:-1]):
+                self.analyse(other)
+
+
+server = CosmopServer()
+
+
+def _path(uri: str) -> Path | None:
+    fs = to_fs_path(uri) if uri.startswith("file:") else None
+    return Path(fs) if fs else None
+
+
+def _uri(file: str) -> str:
+    return from_fs_path(str(Path(file).resolve())) or file
+
+
+def _range(lines: LineIndex, start: int, end: int) -> T.Range:
+    a, b = lines.position(start), lines.position(end)
+    return T.Range(T.Position(a[0], a[1]), T.Position(b[0], b[1]))
+
+
+def _range_json(lines: LineIndex, start: int, end: int) -> dict[str, Any]:
+    a, b = lines.position(start), lines.position(end)
+    return {"start": {"line": a[0], "character": a[1]}, "end": {"line": b[0], "character": b[1]}}
+
+
+def _offset(ls: CosmopServer, uri: str, position: T.Position) -> int:
+    return LineIndex(ls.text_of(uri)).offset(position.line, position.character)
+
+
+def _file_lines(ls: CosmopServer, file: str) -> LineIndex:
+    """The line index of a file the analyses know (open text first, else its disk text)."""
+    key = str(Path(file).resolve())
+    text = ls.cosmop.open_texts.get(key)
+    if text is None:
+        try:
+            text = Path(file).read_text(encoding="utf-8")
+        except (OSError, UnicodeDecodeError):
+            text = ""
+    return LineIndex(text)
+
+
+def _location(ls: CosmopServer, file: str, start: int, end: int) -> T.Location:
+    return T.Location(uri=_uri(file), range=_range(_file_lines(ls, file), start, end))
+
+
+# ---- settings ----
+@server.feature(T.INITIALIZE)
+def initialize(ls: CosmopServer, params: T.InitializeParams) -> None:
+    options = params.initialization_options
+    if isinstance(options, dict):
+        ls.cosmop.settings.update(options.get("cosmop", options))
+
+
+@server.feature(T.WORKSPACE_DID_CHANGE_CONFIGURATION)
+def did_change_configuration(ls: CosmopServer, params: T.DidChangeConfigurationParams) -> None:
+    settings = params.settings
+    if isinstance(settings, dict):
+        ls.cosmop.settings.update(settings.get("cosmop", settings))
+        for uri in list(ls.analyses):
+            ls.analyse(uri)
+
+
+# ---- diagnostics ----
+@server.feature(T.TEXT_DOCUMENT_DID_OPEN)
+def did_open(ls: CosmopServer, params: T.DidOpenTextDocumentParams) -> None:
+    ls.analyse(params.text_document.uri)
+
+
+@server.feature(T.TEXT_DOCUMENT_DID_CHANGE)
+def did_change(ls: CosmopServer, params: T.DidChangeTextDocumentParams) -> None:
+    ls.analyse(params.text_document.uri)
+    ls.reanalyse_importers(params.text_document.uri)
+
+
+@server.feature(T.TEXT_DOCUMENT_DID_SAVE)
+def did_save(ls: CosmopServer, params: T.DidSaveTextDocumentParams) -> None:
+    ls.analyse(params.text_document.uri)
+
+
+@server.feature(T.TEXT_DOCUMENT_DID_CLOSE)
+def did_close(ls: CosmopServer, params: T.DidCloseTextDocumentParams) -> None:
+    uri = params.text_document.uri
+    ls.analyses.pop(uri, None)
+    path = _path(uri)
+    if path is not None:
+        ls.cosmop.open_texts.pop(str(path.resolve()), None)
+    ls.text_document_publish_diagnostics(T.PublishDiagnosticsParams(uri=uri, diagnostics=[]))
+
+
+# ---- navigation ----
+@server.feature(T.TEXT_DOCUMENT_HOVER)
+def on_hover(ls: CosmopServer, params: T.HoverParams) -> T.Hover | None:
+    uri = params.text_document.uri
+    analysis, index = ls.current(uri)
+    found = hover(analysis, index, _offset(ls, uri, params.position))
+    if found is None:
+        return None
+    text, start, end = found
+    return T.Hover(contents=T.MarkupContent(kind=T.MarkupKind.Markdown, value=text),
+                   range=_range(LineIndex(analysis.source.text), start, end))
+
+
+@server.feature(T.TEXT_DOCUMENT_DEFINITION)
+def on_definition(ls: CosmopServer, params: T.DefinitionParams) -> list[T.Location] | None:
+    uri = params.text_document.uri
+    analysis, index = ls.current(uri)
+    offset = _offset(ls, uri, params.position)
+    occ = index.at(analysis.source.name, offset)
+    if occ is None:
+        return _import_target(analysis, offset)
+    if occ.target[0] == "local":
+        binding = next((o for o in index.of(occ.target) if o.is_declaration), None)
+        return [_location(ls, binding.file, binding.start, binding.end)] if binding else None
+    decl = index.declarations.get(occ.name)
+    if decl is None:
+        return None
+    if decl.kind == "scene" and analysis.scene_path is not None and occ.is_declaration:
+        return [T.Location(uri=_uri(str(analysis.scene_path)), range=T.Range(
+            T.Position(0, 0), T.Position(0, 0)))]
+    return [_location(ls, decl.file, decl.start, decl.end)]
+
+
+def _import_target(analysis: Analysis, offset: int) -> list[T.Location] | None:
+    """`import lib` under the cursor: the library file."""
+    from ..check.symbols import find_import
+
+    if analysis.module is None:
+        return None
+    for d in analysis.module.decls:
+        if isinstance(d, P.ImportDecl) and d.span.start <= offset <= d.span.end:
+            try:
+                where = find_import(d.name, analysis.source, d.span)
+            except CosmopError:
+                return None
+            return [T.Location(uri=_uri(str(where)), range=T.Range(T.Position(0, 0),
+                                                                    T.Position(0, 0)))]
+    return None
+
+
+@server.feature(T.TEXT_DOCUMENT_REFERENCES)
+def on_references(ls: CosmopServer, params: T.ReferenceParams) -> list[T.Location] | None:
+    uri = params.text_document.uri
+    analysis, index = ls.current(uri)
+    occ = index.at(analysis.source.name, _offset(ls, uri, params.position))
+    if occ is None:
+        return None
+    found = _all_occurrences(ls, analysis, index, occ)
+    return [_location(ls, o.file, o.start, o.end) for o in found
+            if params.context.include_declaration or not o.is_declaration]
+
+
+def _all_occurrences(ls: CosmopServer, analysis: Analysis, index: NameIndex, occ: Any
+                     ) -> list[Any]:
+    """The occurrences of what `occ` names: in the program, and for a global also in the
+    workspace files that import the file declaring it."""
+    found = {(o.file, o.start): o for o in index.of(occ.target)}
+    if occ.target[0] == "global":
+        decl = index.declarations.get(occ.name)
+        if decl is not None:
+            for file, other in _importers(ls, Path(decl.file)):
+                for o in other.of(occ.target):
+                    found.setdefault((o.file, o.start), o)
+    return sorted(found.values(), key=lambda o: (o.file, o.start))
+
+
+def _importers(ls: CosmopServer, library: Path) -> list[tuple[str, NameIndex]]:
+    """The workspace's `.cltl` files (open or on disk, up to 500) that import `library`."""
+    target = str(library.resolve())
+    stem = library.stem
+    files: dict[str, None] = {}
+    for folder in ls.workspace.folders.values():
+        root = _path(folder.uri)
+        if root is not None and root.is_dir():
+            for i, f in enumerate(root.rglob("*.cltl")):
+                if i >= 500:
+                    break
+                files[str(f.resolve())] = None
+    if ls.workspace.root_path:
+        root = Path(ls.workspace.root_path)
+        for i, f in enumerate(root.rglob("*.cltl") if root.is_dir() else ()):
+            if i >= 500:
+                break
+            files[str(f.resolve())] = None
+    for key in ls.cosmop.open_texts:
+        files[key] = None
+    out = []
+    for file in files:
+        if file == target:
+            continue
+        module, _ = ls.cosmop.library(Path(file))
+        if module is None:
+            continue
+        if any(isinstance(d, P.ImportDecl) and d.name == stem and
+               (Path(file).parent / f"{stem}.cltl").resolve() == Path(target) for d in module.decls):
+            out.append((file, build_index([module])))
+    return out
+
+
+# ---- completion, symbols ----
+@server.feature(T.TEXT_DOCUMENT_COMPLETION, T.CompletionOptions(trigger_characters=["."]))
+def on_completion(ls: CosmopServer, params: T.CompletionParams) -> T.CompletionList:
+    uri = params.text_document.uri
+    analysis, index = ls.current(uri)
+    # completion runs on the text as it is now, possibly unparsable: names from the last index
+    items = [T.CompletionItem(label=c.label, kind=_KINDS.get(c.kind), detail=c.detail or None)
+             for c in completions(analysis, index, _offset(ls, uri, params.position))]
+    return T.CompletionList(is_incomplete=False, items=items)
+
+
+_SYMBOL_KINDS = {
+    P.VarDecl: T.SymbolKind.Variable, P.ConstDecl: T.SymbolKind.Constant,
+    P.SetDecl: T.SymbolKind.Array, P.EnumDecl: T.SymbolKind.Enum,
+    P.DefDecl: T.SymbolKind.Function, P.PrimitiveDecl: T.SymbolKind.Method,
+    P.SpecDecl: T.SymbolKind.Event, P.InitDecl: T.SymbolKind.Event,
+    P.FrameDecl: T.SymbolKind.Event, P.BoundDecl: T.SymbolKind.Number,
+    P.ImportDecl: T.SymbolKind.Module, P.SceneDecl: T.SymbolKind.Namespace,
+}
+
+
+@server.feature(T.TEXT_DOCUMENT_DOCUMENT_SYMBOL)
+def on_document_symbol(ls: CosmopServer, params: T.DocumentSymbolParams
+                       ) -> list[T.DocumentSymbol]:
+    from ..format.layout import statement_extents
+
+    analysis, _ = ls.current(params.text_document.uri)
+    module = analysis.module
+    if module is None:
+        return []
+    lines = LineIndex(analysis.source.text)
+    out = []
+    specs = 0
+    for decl, (start, end) in zip(module.decls, statement_extents(module)):
+        name = getattr(decl, "name", None)
+        if isinstance(decl, P.SpecDecl):
+            specs += 1
+            name = f"spec {specs}"
+        elif name is None:
+            name = type(decl).__name__.removesuffix("Decl").lower()
+        span = getattr(decl, "span", None)
+        sel = (span.start, span.end) if name == getattr(decl, "name", None) and span else (
+            start, end)
+        out.append(T.DocumentSymbol(name=name, kind=_SYMBOL_KINDS[type(decl)],
+                                    range=_range(lines, start, end),
+                                    selection_range=_range(lines, *sel)))
+    return out
+
+
+# ---- rename ----
+@server.feature(T.TEXT_DOCUMENT_PREPARE_RENAME)
+def on_prepare_rename(ls: CosmopServer, params: T.PrepareRenameParams) -> T.Range | None:
+    uri = params.text_document.uri
+    analysis, index = ls.current(uri)
+    occ = index.at(analysis.source.name, _offset(ls, uri, params.position))
+    if occ is None:
+        return None
+    return _range(LineIndex(analysis.source.text), occ.start, occ.end)
+
+
+@server.feature(T.TEXT_DOCUMENT_RENAME)
+def on_rename(ls: CosmopServer, params: T.RenameParams) -> T.WorkspaceEdit | None:
+    from ..resources import data_dir
+    from ..syntax.parser import KEYWORDS
+
+    uri = params.text_document.uri
+    analysis, index = ls.current(uri)
+    occ = index.at(analysis.source.name, _offset(ls, uri, params.position))
+    new = params.new_name
+    if occ is None:
+        return None
+    if not _NAME.fullmatch(new) or new in KEYWORDS:
+        raise ValueError(f"`{new}` is not a name (or is a reserved word)")
+    if occ.target[0] == "global":
+        decl = index.declarations.get(occ.name)
+        if decl is None:
+            raise ValueError(f"`{occ.name}` is not declared in a file of this workspace")
+        stdlib = str(data_dir("stdlib").resolve())
+        if str(Path(decl.file).resolve()).startswith(stdlib):
+            raise ValueError(f"`{occ.name}` is declared in the bundled library; it cannot be "
+                             "renamed")
+        if new in index.declarations and new != occ.name:
+            raise ValueError(f"`{new}` is already declared")
+    changes: dict[str, list[T.TextEdit]] = {}
+    for o in _all_occurrences(ls, analysis, index, occ):
+        changes.setdefault(_uri(o.file), []).append(T.TextEdit(
+            range=_range(_file_lines(ls, o.file), o.start, o.end), new_text=new))
+    return T.WorkspaceEdit(changes=changes)
+
+
+# ---- formatting, code actions ----
+@server.feature(T.TEXT_DOCUMENT_FORMATTING)
+def on_formatting(ls: CosmopServer, params: T.DocumentFormattingParams
+                  ) -> list[T.TextEdit] | None:
+    from ..format.files import format_checked
+    from ..source import Source
+
+    uri = params.text_document.uri
+    text = ls.text_of(uri)
+    try:
+        formatted = format_checked(Source(uri, text))
+    except CosmopError:
+        return None  # a text that does not parse (its diagnostics say why): no edit
+    if formatted == text:
+        return []
+    lines = LineIndex(text)
+    return [T.TextEdit(range=_range(lines, 0, len(text)), new_text=formatted)]
+
+
+@server.feature(T.TEXT_DOCUMENT_CODE_ACTION)
+def on_code_action(ls: CosmopServer, params: T.CodeActionParams) -> list[T.CodeAction]:
+    uri = params.text_document.uri
+    out = []
+    for d in params.context.diagnostics:
+        data = d.data
+        if not isinstance(data, dict) or "newText" not in data:
+            continue
+        r = data["range"]
+        edit = T.TextEdit(range=T.Range(T.Position(**r["start"]), T.Position(**r["end"])),
+                          new_text=data["newText"])
+        out.append(T.CodeAction(title=data["title"], kind=T.CodeActionKind.QuickFix,
+                                diagnostics=[d], is_preferred=True,
+                                edit=T.WorkspaceEdit(changes={uri: [edit]})))
+    uri_analysis = ls.analyses.get(uri)
+    if uri_analysis is not None and uri_analysis[0].module is not None:
+        out.append(T.CodeAction(title="Solve this spec", kind=T.CodeActionKind.Source,
+                                command=T.Command("Solve this spec", SOLVE_COMMAND, [uri])))
+    return out
+
+
+# ---- solve ----
+@server.command(SOLVE_COMMAND)
+def solve_command(ls: CosmopServer, *args: Any) -> dict[str, Any]:
+    """Solve the document (arguments: its URI, optionally a bound; its scene and constants as
+    for the diagnostics); write the trace and plan to a JSON file; tell the user the status
+    and the bound, with a link to the file."""
+    if not args or not isinstance(args[0], str):
+        raise ValueError(f"{SOLVE_COMMAND} takes a document URI (and a bound)")
+    uri = args[0]
+    bound = args[1] if len(args) > 1 and isinstance(args[1], int) else None
+    result = _solve(ls, uri, bound)  # blocks the server while the solver runs
+    kind = T.MessageType.Info if result.get("status") == "sat" else T.MessageType.Warning
+    ls.window_show_message(T.ShowMessageParams(type=kind, message=result["message"]))
+    return result
+
+
+def _solve(ls: CosmopServer, uri: str, bound: int | None) -> dict[str, Any]:
+    from ..compiler import load_program, solve
+    from ..model.plan import extract_plan, plan_document
+    from ..model.trace import dumps
+    from ..scene.locate import config_consts, locate_scene
+    from ..source import Source
+
+    text = ls.text_of(uri)
+    path = _path(uri)
+    try:
+        given = ls.cosmop.settings.get("scene")
+        found = locate_scene(path, text, Path(given) if given else None)
+        scene = ls.cosmop.scene(found.path) if found else (None, None)
+        if scene[1] is not None:
+            raise scene[1]
+        consts = config_consts(path)
+        program = load_program(Source(str(path) if path else uri, text), scene[0])
+        consts = {k: v for k, v in consts.items() if k in program.table.consts}
+        if consts:
+            program = load_program(Source(str(path) if path else uri, text), scene[0], consts)
+        outcome = solve(program, bound)
+    except CosmopError as e:
+        return {"status": "error", "message": f"cosmopc: {e.message}"}
+    document: dict[str, Any] = {"status": outcome.status, "bound": outcome.bound,
+                                "backend": outcome.backend}
+    if outcome.trace is not None:
+        document["trace"] = outcome.trace.to_json()
+        plan = extract_plan(program, outcome.trace)
+        if plan is not None:
+            document["plan"] = plan_document(program, outcome.trace, plan)
+    folder = Path(tempfile.gettempdir()) / "cosmop-lsp"
+    folder.mkdir(exist_ok=True)
+    stem = path.stem if path else "untitled"
+    out = folder / f"{stem}.{outcome.status}.json"
+    out.write_text(dumps(document, indent=1) + "\n", encoding="utf-8")
+    link = _uri(str(out))
+    message = {"sat": f"sat within bound {outcome.bound} ({outcome.backend}): {link}",
+               "unsat": f"unsat: no trace within bound {outcome.bound}: {link}"}.get(
+        outcome.status, f"{outcome.status} within bound {outcome.bound}: {link}")
+    return {"status": outcome.status, "bound": outcome.bound, "file": link, "message": message}
+
+
+def serve(tcp: str | None = None) -> None:
+    """Run the server on stdio, or on TCP `HOST:PORT`."""
+    if tcp is None:
+        server.start_io()
+        return
+    host, _, port = tcp.rpartition(":")
+    server.start_tcp(host or "127.0.0.1", int(port))
+
+
+__all__ = ["SOLVE_COMMAND", "CosmopServer", "json", "serve", "server"]
