@@ -86,6 +86,10 @@ def hover(analysis: Analysis, index: NameIndex, offset: int) -> tuple[str, int, 
     path = _field_path(text, offset)
     if path is not None and len(path[0]) > 1:
         shown = _field_hover(analysis, index, path[0])
+        if shown is None:
+            head = index.at(analysis.source.name, path[1])
+            if head is not None and head.target[0] == "local":
+                shown = f"`{head.name}` is quantified: `{'.'.join(path[0])}` depends on it"
         if shown is not None:
             return shown, path[1], path[2]
     if occ is not None:
@@ -95,6 +99,12 @@ def hover(analysis: Analysis, index: NameIndex, offset: int) -> tuple[str, int, 
         decl = index.declarations.get(occ.name)
         if decl is not None:
             return describe(analysis, decl), occ.start, occ.end
+        table = analysis.table
+        if table is not None and occ.name in table.elements:
+            value = scene_value(analysis, [occ.name])
+            fields = f"; fields {', '.join(field_names(value))}" if value is not None else ""
+            return (f"`{occ.name}`: an element of `{table.elements[occ.name]}` (from the scene)"
+                    f"{fields}", occ.start, occ.end)
     word = word_at(text, offset)
     if word is not None:
         w = text[word[0]:word[1]]

@@ -20,7 +20,8 @@ class LineIndex:
         offset = max(0, min(offset, len(self.text)))
         line = bisect.bisect_right(self.starts, offset) - 1
         prefix = self.text[self.starts[line]:offset]
-        return line, len(prefix.encode("utf-16-le")) // 2
+        # a lone surrogate (text that came from bytes that are not UTF-8) is one code unit
+        return line, len(prefix.encode("utf-16-le", "surrogatepass")) // 2
 
     def offset(self, line: int, character: int) -> int:
         """The character offset of an LSP position (clamped into the text)."""

@@ -10,6 +10,7 @@ Settings (initializationOptions, or `cosmop` in workspace/didChangeConfiguration
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import re
 import tempfile
@@ -46,6 +47,8 @@ class CosmopServer(LanguageServer):
                          text_document_sync_kind=T.TextDocumentSyncKind.Incremental)
         self.cosmop = Workspace()
         self.analyses: dict[str, tuple[Analysis, NameIndex]] = {}
+        #: the last analysis of each document that got as far as a symbol table
+        self.good: dict[str, Analysis] = {}
 
     # ---- documents ----
     def text_of(self, uri: str) -> str:
@@ -58,13 +61,23 @@ class CosmopServer(LanguageServer):
         path = _path(uri)
         if path is not None:
             self.cosmop.open_texts[str(path.resolve())] = text
-        analysis = self.cosmop.analyse(path, text)
+        try:
+            analysis = self.cosmop.analyse(path, text)
+        except Exception as e:  # noqa: BLE001 - a bug must not take the server down
+            from ..lsp.analysis import Diagnostic
+            from ..source import Source
+
+            analysis = Analysis(path, Source(str(path), text), diagnostics=[Diagnostic(
+                0, 0, f"internal error: {type(e).__name__}: {e} (this is a bug in cosmop-lang; "
+                "please report it with this file)")])
         if analysis.module is not None:
             index = build_index(analysis.modules)
         else:
             previous = self.analyses.get(uri)
             index = previous[1] if previous else NameIndex()
         self.analyses[uri] = (analysis, index)
+        if analysis.table is not None:
+            self.good[uri] = analysis
         lines = LineIndex(text)
         diagnostics = []
         for d in analysis.diagnostics:
@@ -297,7 +310,11 @@ def _importers(ls: CosmopServer, library: Path) -> list[tuple[str, NameIndex]]:
 def on_completion(ls: CosmopServer, params: T.CompletionParams) -> T.CompletionList:
     uri = params.text_document.uri
     analysis, index = ls.current(uri)
-    # completion runs on the text as it is now, possibly unparsable: names from the last index
+    good = ls.good.get(uri)
+    if analysis.table is None and good is not None:
+        # the text as it is now may not parse (`world.` being typed): the last table serves
+        analysis = dataclasses.replace(good, source=analysis.source,
+                                       module=analysis.module or good.module)
     items = [T.CompletionItem(label=c.label, kind=_KINDS.get(c.kind), detail=c.detail or None)
              for c in completions(analysis, index, _offset(ls, uri, params.position))]
     return T.CompletionList(is_incomplete=False, items=items)
@@ -418,7 +435,8 @@ def on_code_action(ls: CosmopServer, params: T.CodeActionParams) -> list[T.CodeA
     uri_analysis = ls.analyses.get(uri)
     if uri_analysis is not None and uri_analysis[0].module is not None:
         out.append(T.CodeAction(title="Solve this spec", kind=T.CodeActionKind.Source,
-                                command=T.Command("Solve this spec", SOLVE_COMMAND, [uri])))
+                                command=T.Command(title="Solve this spec", command=SOLVE_COMMAND,
+                                                  arguments=[uri])))
     return out
 
 
