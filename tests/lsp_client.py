@@ -15,7 +15,7 @@ import threading
 from pathlib import Path
 from typing import Any
 
-from conftest import ROOT
+ROOT = Path(__file__).resolve().parent.parent
 
 TIMEOUT = 60.0
 

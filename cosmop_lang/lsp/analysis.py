@@ -95,6 +95,8 @@ class Workspace:
         self._scenes: dict[str, tuple[Any, Scene | None, CosmopError | None]] = {}
         #: the editor's settings: `scene` (a path) and `const` (name -> number)
         self.settings: dict[str, Any] = {}
+        #: checks of primitives: key -> (the objects the key names, kept alive; the errors)
+        self._primitive_checks: dict[tuple[Any, ...], tuple[list[Any], list[CosmopError]]] = {}
 
     # ---- caches ----
     def library(self, path: Path) -> tuple[P.Module | None, list[CosmopError]]:
@@ -245,13 +247,31 @@ class Workspace:
             report.guard(lambda d=decl: expander.formula(d.formula, {}, "in `init`"))
         for decl in table.specs:
             report.guard(lambda d=decl: expander.formula(d.formula, {}, "as a spec"))
+        declared = _declarations(result.modules)
         for prim in table.primitives:
             def expand(p: P.PrimitiveDecl = prim) -> None:
                 for combo in primitive_instances(table, p):
                     env = {b.name: expander.element(e) for b, e in zip(p.bindings, combo)}
                     instance_name(p, combo)
                     expander.formula(p.body, env, f"as the body of primitive `{p.name}`")
-            report.guard(expand)
+            # a primitive whose statement and every declaration it reaches are unchanged (a
+            # library's, while the user edits the spec) was checked before: its answer holds
+            key, keep = _primitive_key(prim, declared, result.scene, overrides)
+            cached = self._primitive_checks.get(key)
+            if cached is not None:
+                for e in cached[1]:
+                    report.error(e)
+                continue
+            errors: list[CosmopError] = []
+            try:
+                expand()
+            except CosmopError as e:
+                if not (report.skip_scene and isinstance(e, UsageError)):
+                    errors.append(e)
+                    report.error(e)
+            if len(self._primitive_checks) > 2000:
+                self._primitive_checks.clear()
+            self._primitive_checks[key] = (keep, errors)
         for decl in table.frames:
             report.guard(lambda d=decl: expander.formula(d.formula, {}, "in `frame`"))
         if table.bound is not None:
@@ -319,6 +339,49 @@ class _Reporter:
             if d.name == name:
                 return d
         return imports[0] if imports else None
+
+
+def _declarations(modules: list[P.Module]) -> dict[str, Any]:
+    """Every global name of the modules -> the statement that declares it."""
+    out: dict[str, Any] = {}
+    for module in modules:
+        for d in module.decls:
+            names = [getattr(d, "name", None)]
+            if isinstance(d, P.SetDecl):
+                names.extend(d.elements)
+            elif isinstance(d, P.EnumDecl):
+                names.extend(d.members)
+            for name in names:
+                if name is not None:
+                    out.setdefault(name, d)
+    return out
+
+
+def _primitive_key(prim: P.PrimitiveDecl, declared: dict[str, Any], scene: Scene | None,
+                   overrides: dict[str, Fraction]) -> tuple[tuple[Any, ...], list[Any]]:
+    """What the check of a primitive depends on: its statement, the statements of every name
+    its body reaches (through definitions and constants), the scene and the overrides. By
+    identity: a statement parsed again is a new object. The objects are returned to be kept
+    alive with the answer, so that no identity is reused."""
+    reached: dict[str, Any] = {}
+    stack: list[Node] = [prim.body]
+    while stack:
+        node = stack.pop()
+        if node.op in ("name", "call") and isinstance(node.attr, str) and node.attr not in reached:
+            decl = declared.get(node.attr)
+            reached[node.attr] = decl
+            if isinstance(decl, P.DefDecl):
+                stack.append(decl.body)
+            elif isinstance(decl, P.ConstDecl):
+                stack.append(decl.value)
+            elif isinstance(decl, P.VarDecl):  # its type and index sets
+                stack.extend(Node("name", (), n) for n in (
+                    decl.type_name, *(r.path[0] for r in decl.index_sets if r.path)))
+        stack.extend(node.args)
+    keep = [prim, scene, *reached.values()]
+    key = (id(prim), id(scene), tuple(sorted(overrides.items())),
+           tuple(sorted((n, id(d)) for n, d in reached.items())))
+    return key, keep
 
 
 def _scene_line(result: Analysis, scene_decls: list[P.SceneDecl]) -> tuple[int, int]:

@@ -1,0 +1,59 @@
+"""The editor's analysis as a library (no server): the scene-finding rule, per-statement
+diagnostics, and the reuse of a library primitive's check only while nothing it reaches changed.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from conftest import ROOT, run_cli
+
+from cosmop_lang.lsp.analysis import INFORMATION, Workspace
+from cosmop_lang.scene.locate import locate_scene
+
+SCENE = ROOT / "examples" / "cleanup" / "scene.toml"
+
+
+def test_the_scene_is_found_by_setting_comment_then_cosmop_toml(tmp_path: Path) -> None:
+    spec = tmp_path / "task.cltl"
+    (tmp_path / "cosmop.toml").write_text('scene = "from-config.toml"\n', encoding="utf-8")
+    assert locate_scene(spec, "spec true\n").path == tmp_path / "from-config.toml"
+    assert locate_scene(spec, "// scene: sub/s.toml\nspec true\n").path == tmp_path / "sub/s.toml"
+    given = locate_scene(spec, "// scene: sub/s.toml\n", Path("/elsewhere.toml"))
+    assert (given.path, given.how) == (Path("/elsewhere.toml"), "given")
+    assert locate_scene(tmp_path / "nothing" / "t.cltl", "spec true\n") is None
+
+
+def test_cosmopc_example_writes_a_cosmop_toml_and_check_finds_the_scene(tmp_path: Path) -> None:
+    made = run_cli("example", "cleanup", "-o", tmp_path)
+    assert made.stdout.splitlines() == [str(tmp_path / n) for n in
+                                        ("task.cltl", "scene.toml", "cosmop.toml")]
+    checked = run_cli("check", tmp_path / "task.cltl")
+    assert (checked.exit_code, checked.stdout) == (
+        0, f"{tmp_path / 'task.cltl'}: ok (7 variables, 13 constraints)\n")
+
+
+def test_a_library_primitive_is_checked_again_when_a_definition_it_uses_changes(
+        tmp_path: Path) -> None:
+    (tmp_path / "moves.cltl").write_text(
+        "var pos: int\nprimitive Step := next(pos) == pos + step\n", encoding="utf-8")
+    spec = tmp_path / "main.cltl"
+    ws = Workspace()
+    good = "import moves\ndef step := 1\nbound 2\nspec pos == 0\n"
+    assert ws.analyse(spec, good).diagnostics == []
+    assert ws.analyse(spec, good).diagnostics == []  # from the cache: still nothing
+    bad = ws.analyse(spec, good.replace("def step := 1", "def step := pos > 0"))
+    assert [(d.start, d.message.split(":")[0]) for d in bad.diagnostics] == [
+        (7, "in the imported library `moves`")]
+    assert "moves.cltl:2:" in bad.diagnostics[0].message
+
+
+def test_without_a_scene_one_information_on_the_scene_line(tmp_path: Path) -> None:
+    spec = tmp_path / "task.cltl"
+    text = "import cosmop\nscene world\nbound 2\nspec F(x > 0) & G(y >= undefined_name)\n"
+    [info] = Workspace().analyse(spec, text).diagnostics
+    assert (info.severity, text[info.start:info.end]) == (INFORMATION, "scene world")
+    with_scene = Workspace()
+    with_scene.settings["scene"] = str(SCENE)
+    [error] = with_scene.analyse(spec, text).diagnostics
+    assert text[error.start:error.end] == "undefined_name"
