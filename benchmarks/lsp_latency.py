@@ -22,7 +22,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT / "tests"))
 
-from lsp_client import LspClient  # noqa: E402
+from lsp_client import LspClient
 
 
 def main() -> None:

@@ -72,7 +72,7 @@ def npm_folder(packages: tuple[str, ...], name: str) -> Path:
         return folder
     folder.mkdir(parents=True, exist_ok=True)
     done = subprocess.run(["npm", "install", "--no-audit", "--no-fund", "--prefix", str(folder),
-                           *packages], capture_output=True, text=True, timeout=600)
+                           *packages], check=False, capture_output=True, text=True, timeout=600)
     if done.returncode != 0:
         pytest.skip(f"npm could not install {' '.join(packages)}: {done.stderr[-300:]}")
     marker.write_text(" ".join(packages))
@@ -83,7 +83,7 @@ def npm_folder(packages: tuple[str, ...], name: str) -> Path:
 def tokens() -> dict[str, list[Any]]:
     folder = npm_folder(TEXTMATE, "textmate")
     done = subprocess.run(["node", str(TOKENIZE), str(GRAMMAR), *map(str, FILES)],
-                          capture_output=True, text=True, timeout=120,
+                          check=False, capture_output=True, text=True, timeout=120,
                           env={**os.environ, "NODE_PATH": str(folder / "node_modules")})
     assert done.returncode == 0, done.stderr
     return {d["file"]: d["tokens"] for d in map(json.loads, done.stdout.splitlines())}
@@ -166,14 +166,14 @@ def test_vsce_packages_the_extension(tmp_path: Path) -> None:
     work = tmp_path / "vscode"
     shutil.copytree(EDITOR, work, ignore=shutil.ignore_patterns("node_modules", "*.vsix"))
     done = subprocess.run(["npm", "install", "--no-audit", "--no-fund", "--omit=dev"], cwd=work,
-                          capture_output=True, text=True, timeout=600)
+                          check=False, capture_output=True, text=True, timeout=600)
     assert done.returncode == 0, done.stderr
     vsce = tools / "node_modules" / ".bin" / "vsce"
     done = subprocess.run([str(vsce), "package", "--out", "cosmop.vsix"], cwd=work,
-                          capture_output=True, text=True, timeout=600)
+                          check=False, capture_output=True, text=True, timeout=600)
     assert done.returncode == 0, done.stdout + done.stderr
-    listing = subprocess.run([str(vsce), "ls"], cwd=work, capture_output=True, text=True,
-                             timeout=300).stdout.split()
+    listing = subprocess.run([str(vsce), "ls"], cwd=work, check=False, capture_output=True,
+                             text=True, timeout=300).stdout.split()
     assert (work / "cosmop.vsix").stat().st_size > 10_000
     for needed in ("extension.js", "package.json", "language-configuration.json",
                    "syntaxes/cltl.tmLanguage.json"):

@@ -113,8 +113,8 @@ def test_a_long_formula_breaks_at_its_loosest_operator_with_hanging_operators() 
     conj = " & ".join(f"c{i} >= {i} * 1000" for i in range(5))
     text = "".join(f"var c{i}: int\n" for i in range(5)) + f"spec {conj} | c0 == c1 -> c2 > 0\n"
     assert fmt(text).splitlines()[5:] == [
-        "spec c0 >= 0 * 1000 & c1 >= 1 * 1000 & c2 >= 2 * 1000 & c3 >= 3 * 1000 & c4 >= 4 * 1000"
-        " | c0 == c1",
+        ("spec c0 >= 0 * 1000 & c1 >= 1 * 1000 & c2 >= 2 * 1000 & c3 >= 3 * 1000 & c4 >= 4 * 1000"
+         " | c0 == c1"),
         "  -> c2 > 0",
     ]
 

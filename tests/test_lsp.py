@@ -18,8 +18,8 @@ import pytest
 
 pytest.importorskip("pygls", reason="the language server needs pygls (the [lsp] extra)")
 
-from conftest import ROOT  # noqa: E402
-from lsp_client import LspClient, pos  # noqa: E402
+from conftest import ROOT
+from lsp_client import LspClient, pos
 
 CLEANUP = ROOT / "examples" / "cleanup"
 
@@ -93,8 +93,9 @@ def test_errors_get_diagnostics_with_utf16_ranges_and_a_change_clears_them(
     diags = client.diagnostics(uri)
     assert [(d["range"], d["severity"], d["message"]) for d in diags] == [
         (rng(text, "cont"), 1, "unknown name `cont`; did you mean `count`?"),
-        ({"start": pos(text, "p =="), "end": pos(text, "p ==", 0, 1)}, 1, "`p` is a formula (bool) and cannot be compared with `==` "
-         "(hint: compare booleans with `<->` (and `!(a <-> b)` for difference))"),
+        ({"start": pos(text, "p =="), "end": pos(text, "p ==", 0, 1)}, 1,
+         ("`p` is a formula (bool) and cannot be compared with `==` "
+          "(hint: compare booleans with `<->` (and `!(a <-> b)` for difference))")),
     ]
     # 𝄞 is two UTF-16 code units: `cont` starts at character 17, not 16
     assert diags[0]["range"]["start"] == {"line": 3, "character": 17}
@@ -345,13 +346,13 @@ def test_errors_of_an_imported_library_are_shown_on_the_import_line(
     uri = client.open(path)
     diags = client.diagnostics(uri)
     assert [(d["range"], d["message"]) for d in diags] == [
-        (rng(text, "broken"), f"in the imported library `broken`: {workspace / 'broken.cltl'}"
-         ":2:8: unexpected end of input; expected a formula or term (a name, a number, `(`, "
-         "or an operator such as `!` or `F`)"),
-        (rng(text, "latin"), f"in the imported library `latin`: {workspace / 'latin.cltl'}: "
-         "not valid UTF-8 (byte 0xe9 at offset 6)"),
-        (rng(text, "missing"), "cannot find library `missing` (looked for missing.cltl in the "
-         f"standard library and beside {path})"),
+        (rng(text, "broken"), (f"in the imported library `broken`: {workspace / 'broken.cltl'}"
+                               ":2:8: unexpected end of input; expected a formula or term (a "
+                               "name, a number, `(`, or an operator such as `!` or `F`)")),
+        (rng(text, "latin"), (f"in the imported library `latin`: {workspace / 'latin.cltl'}: "
+                              "not valid UTF-8 (byte 0xe9 at offset 6)")),
+        (rng(text, "missing"), ("cannot find library `missing` (looked for missing.cltl in the "
+                                f"standard library and beside {path})")),
     ]
 
 
@@ -399,9 +400,11 @@ def test_a_document_with_text_that_is_not_valid_unicode_is_diagnosed(
     """A lone surrogate (what a client may send for bytes that are not UTF-8)."""
     path = workspace / "surrogate.cltl"
     uri = path.as_uri()
-    client.send_bytes(('{"jsonrpc": "2.0", "method": "textDocument/didOpen", "params": '
-                       '{"textDocument": {"uri": "%s", "languageId": "cltl", "version": 1, '
-                       '"text": "var p: bool\\nspec p & \\udcff\\n"}}}' % uri).encode())
+    body = json.dumps({"jsonrpc": "2.0", "method": "textDocument/didOpen", "params": {
+        "textDocument": {"uri": uri, "languageId": "cltl", "version": 1,
+                         "text": "var p: bool\nspec p & \udcff\n"}}})
+    assert "\\udcff" in body
+    client.send_bytes(body.encode("ascii"))
     [diag] = client.diagnostics(uri)
     assert diag["message"] == "unexpected character `U+DCFF`"
     assert diag["range"]["start"] == {"line": 1, "character": 9}
@@ -452,6 +455,6 @@ def test_the_server_listens_on_tcp(workspace: Path) -> None:
 
 def test_lsp_rejects_a_bad_tcp_address() -> None:
     result = subprocess.run([sys.executable, "-m", "cosmop_lang.cli", "lsp", "--tcp", "nowhere"],
-                            cwd=ROOT, capture_output=True, text=True, timeout=60)
+                            cwd=ROOT, check=False, capture_output=True, text=True, timeout=60)
     assert result.returncode == 2
     assert result.stderr == "error: --tcp takes HOST:PORT, not 'nowhere'\n"

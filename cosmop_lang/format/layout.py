@@ -14,6 +14,7 @@ head) is kept as written.
 
 from __future__ import annotations
 
+import itertools
 from dataclasses import dataclass, field
 
 from ..ir import program as P
@@ -359,7 +360,7 @@ def _gaps(root: Node, head_end: int, text: str, comments: list[Comment]) -> list
         parts = chain_parts(node)
         if parts is not None:
             operands = parts[0]
-            for a, b in zip(operands, operands[1:]):
+            for a, b in itertools.pairwise(operands):
                 if a.span is not None and b.span is not None:
                     gaps.append(_Gap(a.span.end, b.span.start, a, b, id(node), here, a.span.end))
             stack.extend((item, here) for item in operands)
@@ -454,7 +455,7 @@ def format_module(module: P.Module, extents: list[tuple[int, int]]) -> str:
 
 def _statement(decl: P.Decl, text: str, start: int, end: int, inside: list[Comment]
                ) -> list[Line]:
-    head, root = statement_head(decl)
+    _, root = statement_head(decl)
     notes: Notes | None = Notes()
     if inside:
         notes = None
@@ -523,7 +524,7 @@ def statement_extents(module: P.Module) -> list[tuple[int, int]]:
     pos = 0
     for decl in module.decls:
         start = _next_code(text, pos, comments)
-        head, root = statement_head(decl)
+        _, root = statement_head(decl)
         if root is not None and root.span is not None:
             end = root.span.end
             while True:

@@ -103,8 +103,8 @@ def hover(analysis: Analysis, index: NameIndex, offset: int) -> tuple[str, int, 
         if table is not None and occ.name in table.elements:
             value = scene_value(analysis, [occ.name])
             fields = f"; fields {', '.join(field_names(value))}" if value is not None else ""
-            return (f"`{occ.name}`: an element of `{table.elements[occ.name]}` (from the scene)"
-                    f"{fields}", occ.start, occ.end)
+            shown = f"`{occ.name}`: an element of `{table.elements[occ.name]}` (from the scene)"
+            return shown + fields, occ.start, occ.end
     word = word_at(text, offset)
     if word is not None:
         w = text[word[0]:word[1]]
@@ -359,7 +359,7 @@ def _local_candidates(analysis: Analysis, offset: int) -> list[Candidate]:
                            for b in d.bindings)
             roots.append(d.body)
         else:
-            head, root = statement_head(d)
+            _, root = statement_head(d)
             if root is not None:
                 roots.append(root)
         for root in roots:
