@@ -441,6 +441,7 @@ def on_code_action(ls: CosmopServer, params: T.CodeActionParams) -> list[T.CodeA
 
 
 # ---- solve ----
+@server.thread()
 @server.command(SOLVE_COMMAND)
 def solve_command(ls: CosmopServer, *args: Any) -> dict[str, Any]:
     """Solve the document (arguments: its URI, optionally a bound; its scene and constants as
@@ -450,7 +451,7 @@ def solve_command(ls: CosmopServer, *args: Any) -> dict[str, Any]:
         raise ValueError(f"{SOLVE_COMMAND} takes a document URI (and a bound)")
     uri = args[0]
     bound = args[1] if len(args) > 1 and isinstance(args[1], int) else None
-    result = _solve(ls, uri, bound)  # blocks the server while the solver runs
+    result = _solve(ls, uri, bound)  # on a worker thread: the server keeps answering
     kind = T.MessageType.Info if result.get("status") == "sat" else T.MessageType.Warning
     ls.window_show_message(T.ShowMessageParams(type=kind, message=result["message"]))
     return result
