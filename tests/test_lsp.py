@@ -268,8 +268,8 @@ def test_completion_offers_keywords_names_scene_fields_and_sets(
     names = labels(base + "spec F ")
     assert {"x", "bx", "carried", "in_temp", "GoTo", "clearance", "b1", "d3", "U", "forall",
             "action"} <= set(names)
-    inner = labels(base + "spec forall b in world.objects: F carried[")
-    assert "b" in inner
+    assert labels(base + "spec forall b in world.objects: F carried[") == ["b", "b1", "b2"]
+    assert labels(base + "spec exists j in {") == ["b1", "b2", "d1", "d2", "d3", "o1", "o2"]
 
 
 def test_document_symbols_outline_the_file(client: LspClient, workspace: Path) -> None:

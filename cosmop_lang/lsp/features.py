@@ -280,6 +280,8 @@ class Candidate:
 
 _AFTER_DOT = re.compile(r"([A-Za-z_][A-Za-z0-9_]*(?:\.[A-Za-z_][A-Za-z0-9_]*)*)\.([A-Za-z_0-9]*)$")
 _AFTER_IN = re.compile(r"\bin\s+([A-Za-z_][A-Za-z0-9_.]*)?$")
+_IN_LITERAL = re.compile(r"\bin\s*\{[^{}]*$")
+_IN_INDEX = re.compile(r"([A-Za-z_][A-Za-z0-9_]*)\[([^\[\]]*)$")
 
 
 def completions(analysis: Analysis, index: NameIndex, offset: int) -> list[Candidate]:
@@ -292,6 +294,15 @@ def completions(analysis: Analysis, index: NameIndex, offset: int) -> list[Candi
         return _field_candidates(analysis, dot[1].split("."))
     if _AFTER_IN.search(before):
         return _set_candidates(analysis, index)
+    if _IN_LITERAL.search(before):
+        table = analysis.table
+        return [Candidate(e, "element", f"an element of {s}")
+                for e, s in sorted(table.elements.items())] if table is not None else []
+    in_index = _IN_INDEX.search(before)
+    if in_index is not None and analysis.table is not None:
+        elements = _index_candidates(analysis, in_index[1], in_index[2].count(","))
+        if elements is not None:
+            return [*_local_candidates(analysis, offset), *elements]
     out = [Candidate(k, "keyword", OPERATORS.get(_WORD_FORMS.get(k, k), "")) for k in KEYWORDS]
     out.extend(_local_candidates(analysis, offset))
     kinds = {"variable": "variable", "constant": "constant", "set": "set",
@@ -308,6 +319,18 @@ def completions(analysis: Analysis, index: NameIndex, offset: int) -> list[Candi
         if "action" in table.vars:
             out.append(Candidate("action", "variable", "the primitive chosen at each step"))
     return out
+
+
+def _index_candidates(analysis: Analysis, var: str, position: int) -> list[Candidate] | None:
+    """The elements of the index set at `position` of an indexed variable (or a primitive)."""
+    table = analysis.table
+    assert table is not None
+    info = table.vars.get(var)
+    if info is not None and position < len(info.index_sets):
+        name = info.index_set_names[position]
+        return [Candidate(e, "element", f"an element of {name}")
+                for e in info.index_sets[position]]
+    return None
 
 
 def _field_candidates(analysis: Analysis, path: list[str]) -> list[Candidate]:
@@ -341,35 +364,26 @@ def _set_candidates(analysis: Analysis, index: NameIndex) -> list[Candidate]:
     return out
 
 
+_STATEMENT_START = re.compile(
+    r"^[ \t]*(var|const|set|enum|bound|def|spec|import|scene|primitive|frame|init)\b",
+    re.MULTILINE)
+_BOUND_NAME = re.compile(
+    r"(?:\b(?:forall|exists)\s+|,\s*|\[\s*)([A-Za-z_][A-Za-z0-9_]*)\s+in\b")
+_DEF_PARAMS = re.compile(r"def\s+[A-Za-z_][A-Za-z0-9_]*\s*\(([^)]*)\)")
+
+
 def _local_candidates(analysis: Analysis, offset: int) -> list[Candidate]:
-    """Parameters and quantified variables in scope at `offset` in the main module."""
-    module = analysis.module
-    if module is None:
-        return []
-    out = []
-    for d in module.decls:
-        roots = []
-        if isinstance(d, P.DefDecl):
-            if d.param_spans and d.param_spans[0].start <= offset:
-                out.extend(Candidate(p, "variable", "parameter") for p in d.params or ())
-            roots.append(d.body)
-        elif isinstance(d, P.PrimitiveDecl):
-            if d.body.span is not None and d.body.span.start <= offset <= d.body.span.end:
-                out.extend(Candidate(b.name, "variable", f"in {set_ref_text(b.set)}")
-                           for b in d.bindings)
-            roots.append(d.body)
-        else:
-            _, root = statement_head(d)
-            if root is not None:
-                roots.append(root)
-        for root in roots:
-            stack = [root]
-            while stack:
-                node = stack.pop()
-                if node.span is None or not (node.span.start <= offset <= node.span.end):
-                    continue
-                if node.op in ("forall", "exists"):
-                    out.extend(Candidate(b.name, "variable", f"in {set_ref_text(b.set)}")
-                               for b in node.attr)
-                stack.extend(node.args)
-    return out
+    """Parameters and quantified variables bound before `offset` in its statement: read from
+    the text (which may not parse while it is being typed)."""
+    text = analysis.source.text
+    starts = [m.start() for m in _STATEMENT_START.finditer(text, 0, offset)]
+    chunk = text[starts[-1] if starts else 0:offset]
+    out: dict[str, Candidate] = {}
+    params = _DEF_PARAMS.match(chunk.lstrip())
+    if params is not None:
+        for p in params[1].split(","):
+            if p.strip():
+                out.setdefault(p.strip(), Candidate(p.strip(), "variable", "parameter"))
+    for m in _BOUND_NAME.finditer(chunk):
+        out.setdefault(m[1], Candidate(m[1], "variable", "bound here"))
+    return list(out.values())
