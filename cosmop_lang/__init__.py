@@ -14,7 +14,7 @@ Layers, from the bottom (each part imports only the parts of the layers below it
 benchmarks/import_graph.py):
   base: source, errors, exitcodes, deep, procs, resources, outputs, safe_write, wording, backend_names
   ir: ir
-  front: syntax, scene, examples
+  front: syntax, scene, examples, format
   files: imports
   names: checks
   expand: passes
@@ -25,7 +25,7 @@ benchmarks/import_graph.py):
   solving: pipeline
   rendering: report
   execution: runtime
-  commands: run, compiler, api
+  commands: run, compiler, api, lsp
   package: __init__
   interface: cli
 """

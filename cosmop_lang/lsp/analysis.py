@@ -18,8 +18,8 @@ from fractions import Fraction
 from pathlib import Path
 from typing import Any
 
-from ..check.names import check_definition_names
-from ..check.symbols import SymbolTable, collect, find_import
+from ..checks.names import check_definition_names
+from ..checks.symbols import SymbolTable, collect, find_import
 from ..errors import CosmopError, NameError_, SyntaxError_, UsageError
 from ..ir import program as P
 from ..ir.nodes import Node
@@ -59,7 +59,7 @@ class Analysis:
     path: Path | None
     source: Source
     module: P.Module | None = None
-    #: the main module and its imports, imports first (the order of `compiler.load_modules`)
+    #: the main module and its imports, imports first (the order of `passes.load.load_modules`)
     modules: list[P.Module] = field(default_factory=list)
     table: SymbolTable | None = None
     expander: Any = None
@@ -221,8 +221,8 @@ class Workspace:
         return scene
 
     def _check(self, result: Analysis, table: SymbolTable, report: _Reporter) -> None:
-        """The checks of `compiler.load_program`, one statement at a time."""
-        from ..compiler import check_bound
+        """The checks of `passes.load.load_program`, one statement at a time."""
+        from ..passes.load import check_bound
         from ..passes.expand import Expander
         from ..passes.primitives import declare_actions, instance_name, primitive_instances
 
@@ -242,7 +242,7 @@ class Workspace:
         report.skip_scene = no_scene
         report.guard(lambda: check_definition_names(table))
         for name, decl in table.consts.items():
-            report.guard(lambda n=name, d=decl: expander._const(n, d.span))
+            report.guard(lambda n=name, d=decl: expander.named_constant(n, d.span))
         for decl in table.inits:
             report.guard(lambda d=decl: expander.formula(d.formula, {}, "in `init`"))
         for decl in table.specs:

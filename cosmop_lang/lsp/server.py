@@ -41,9 +41,13 @@ class CosmopServer(LanguageServer):
     """The server, its workspace caches and the last analysis of every open document."""
 
     def __init__(self) -> None:
-        from .. import __version__
+        from importlib.metadata import PackageNotFoundError, version
 
-        super().__init__("cosmop-lsp", __version__,
+        try:
+            release = version("cosmop-lang")
+        except PackageNotFoundError:
+            release = "0"
+        super().__init__("cosmop-lsp", release,
                          text_document_sync_kind=T.TextDocumentSyncKind.Incremental)
         self.cosmop = Workspace()
         self.analyses: dict[str, tuple[Analysis, NameIndex]] = {}
@@ -231,7 +235,7 @@ def on_definition(ls: CosmopServer, params: T.DefinitionParams) -> list[T.Locati
 
 def _import_target(analysis: Analysis, offset: int) -> list[T.Location] | None:
     """`import lib` under the cursor: the library file."""
-    from ..check.symbols import find_import
+    from ..checks.symbols import find_import
 
     if analysis.module is None:
         return None
@@ -458,45 +462,37 @@ def solve_command(ls: CosmopServer, *args: Any) -> dict[str, Any]:
 
 
 def _solve(ls: CosmopServer, uri: str, bound: int | None) -> dict[str, Any]:
-    from ..compiler import load_program, solve
-    from ..model.plan import extract_plan, plan_document
+    """The library's solve (`cosmop_lang.api.solve`) of the document as it is in the editor."""
+    from ..api import load, solve
     from ..model.trace import dumps
     from ..scene.locate import config_consts, locate_scene
     from ..source import Source
 
     text = ls.text_of(uri)
     path = _path(uri)
+    source = Source(str(path) if path else uri, text)
     try:
         given = ls.cosmop.settings.get("scene")
         found = locate_scene(path, text, Path(given) if given else None)
-        scene = ls.cosmop.scene(found.path) if found else (None, None)
-        if scene[1] is not None:
-            raise scene[1]
-        consts = config_consts(path)
-        program = load_program(Source(str(path) if path else uri, text), scene[0])
-        consts = {k: v for k, v in consts.items() if k in program.table.consts}
-        if consts:
-            program = load_program(Source(str(path) if path else uri, text), scene[0], consts)
-        outcome = solve(program, bound)
+        scene, error = ls.cosmop.scene(found.path) if found else (None, None)
+        if error is not None:
+            raise error
+        wanted = {**config_consts(path), **(ls.cosmop.settings.get("const") or {})}
+        declared = load(source, scene=scene).program.table.consts if wanted else {}
+        consts = {k: v for k, v in wanted.items() if k in declared}
+        result = solve(source, scene=scene, consts=consts or None, bound=bound)
     except CosmopError as e:
         return {"status": "error", "message": f"cosmopc: {e.message}"}
-    document: dict[str, Any] = {"status": outcome.status, "bound": outcome.bound,
-                                "backend": outcome.backend}
-    if outcome.trace is not None:
-        document["trace"] = outcome.trace.to_json()
-        plan = extract_plan(program, outcome.trace)
-        if plan is not None:
-            document["plan"] = plan_document(program, outcome.trace, plan)
     folder = Path(tempfile.gettempdir()) / "cosmop-lsp"
     folder.mkdir(exist_ok=True)
     stem = path.stem if path else "untitled"
-    out = folder / f"{stem}.{outcome.status}.json"
-    out.write_text(dumps(document, indent=1) + "\n", encoding="utf-8")
+    out = folder / f"{stem}.{result.status}.json"
+    out.write_text(dumps(result.to_json(), indent=1) + "\n", encoding="utf-8")
     link = _uri(str(out))
-    message = {"sat": f"sat within bound {outcome.bound} ({outcome.backend}): {link}",
-               "unsat": f"unsat: no trace within bound {outcome.bound}: {link}"}.get(
-        outcome.status, f"{outcome.status} within bound {outcome.bound}: {link}")
-    return {"status": outcome.status, "bound": outcome.bound, "file": link, "message": message}
+    message = {"sat": f"sat within bound {result.bound} ({result.answered_by}): {link}",
+               "unsat": f"unsat: no trace within bound {result.bound}: {link}"}.get(
+        result.status, f"{result.status} within bound {result.bound}: {link}")
+    return {"status": result.status, "bound": result.bound, "file": link, "message": message}
 
 
 def serve(tcp: str | None = None) -> None:
