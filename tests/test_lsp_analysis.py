@@ -6,6 +6,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import pytest
 from conftest import ROOT, run_cli
 
 from cosmop_lang.lsp.analysis import INFORMATION, Workspace
@@ -57,3 +58,18 @@ def test_without_a_scene_one_information_on_the_scene_line(tmp_path: Path) -> No
     with_scene.settings["scene"] = str(SCENE)
     [error] = with_scene.analyse(spec, text).diagnostics
     assert text[error.start:error.end] == "undefined_name"
+
+
+def test_every_statement_with_a_syntax_error_gets_a_diagnostic(tmp_path: Path) -> None:
+    """With the parser's statement-wise recovery (`parse_module_all`), one error per broken
+    statement, and no cascade of unknown names from the statements that did not parse."""
+    import importlib.util
+
+    if importlib.util.find_spec("cosmop_lang.syntax.recover") is None:
+        pytest.skip("this parser reports the first syntax error only (no parse_module_all)")
+    text = ("var p: bool\nspec p &\nvar q: bool\nspec q ||| p\nspec G p\n"
+            "var r: int &\nspec F(r > 0)\nspec F(s > 0)\n")
+    diags = Workspace().analyse(tmp_path / "t.cltl", text).diagnostics
+    # the broken `var r` is reported, the use of `r` is not, the unknown `s` is
+    assert [(text.count("\n", 0, d.start), text[d.start:d.end]) for d in diags] == [
+        (2, "var"), (3, "||"), (5, "&"), (7, "s")]

@@ -71,14 +71,22 @@ class Analysis:
 def parse_all(source: Source) -> tuple[P.Module | None, list[CosmopError]]:
     """The module of a source and its syntax errors (every one the parser recovers from).
 
-    The adapter to the parser: `syntax.build.parse_module_all` when this install has it,
-    else the single-error `parse_module`."""
+    The adapter to the parser: `parse_module_all` (statement-wise recovery; the module holds
+    the statements that parsed) when this install has it, else the single-error
+    `parse_module`."""
+    import importlib
+
     from ..syntax import build
 
-    recovering: Callable[[Source], tuple[P.Module | None, list[CosmopError]]] | None = getattr(
-        build, "parse_module_all", None)
-    if recovering is not None:
-        return recovering(source)
+    for where in ("recover", "build"):
+        try:
+            module = importlib.import_module(f"{__package__.rsplit('.', 1)[0]}.syntax.{where}")
+        except ImportError:
+            continue
+        recovering: Callable[[Source], tuple[P.Module | None, list[CosmopError]]] | None = \
+            getattr(module, "parse_module_all", None)
+        if recovering is not None:
+            return recovering(source)
     try:
         return build.parse_module(source), []
     except CosmopError as e:
@@ -151,6 +159,11 @@ class Workspace:
         modules = self._load_imports(module, report)
         result.modules = modules
         scene = self._find_scene(result, modules, report)
+        if errors:
+            # the statements that parsed are checked, but a use of a name that a statement
+            # which did not parse declares is not reported: it is the syntax error's echo
+            report.lost_names = _declared_in_text(text) - {
+                n for m in modules for n in _declarations([m])}
         try:
             table = collect(modules, scene)
         except CosmopError as e:
@@ -222,8 +235,8 @@ class Workspace:
 
     def _check(self, result: Analysis, table: SymbolTable, report: _Reporter) -> None:
         """The checks of `passes.load.load_program`, one statement at a time."""
-        from ..passes.load import check_bound
         from ..passes.expand import Expander
+        from ..passes.load import check_bound
         from ..passes.primitives import declare_actions, instance_name, primitive_instances
 
         declare_actions(table)
@@ -287,6 +300,8 @@ class _Reporter:
         self.result = result
         self.main = result.source
         self.skip_scene = False
+        #: names declared by statements that did not parse: their "unknown" errors are dropped
+        self.lost_names: set[str] = set()
         self._seen: set[tuple[int, int, str]] = set()
 
     def guard(self, step: Callable[[], Any]) -> None:
@@ -295,6 +310,9 @@ class _Reporter:
         except CosmopError as e:
             if self.skip_scene and isinstance(e, UsageError) and "--scene" in e.message:
                 return  # the missing scene is reported once, on the `scene` line
+            unknown = _UNKNOWN.match(e.message)
+            if isinstance(e, NameError_) and unknown and unknown[1] in self.lost_names:
+                return
             self.error(e)
 
     def error(self, e: CosmopError, via: P.ImportDecl | None = None,
@@ -339,6 +357,21 @@ class _Reporter:
             if d.name == name:
                 return d
         return imports[0] if imports else None
+
+
+_UNKNOWN = re.compile(r"unknown (?:name|definition|set|type) `([^`]+)`")
+_DECLARED = re.compile(r"\b(?:var|const|def|primitive|set|enum|scene)\s+([A-Za-z_][A-Za-z0-9_]*)"
+                       r"(?:[^{\n]*\{([^}]*)\})?")
+
+
+def _declared_in_text(text: str) -> set[str]:
+    """The names the statements of a text declare, read from the text (it may not parse)."""
+    out = set()
+    for m in _DECLARED.finditer(text):
+        out.add(m[1])
+        if m[2]:
+            out.update(w for w in re.findall(r"[A-Za-z_][A-Za-z0-9_]*", m[2]))
+    return out
 
 
 def _declarations(modules: list[P.Module]) -> dict[str, Any]:
@@ -408,11 +441,11 @@ def _fix_for(e: CosmopError, span: Span, text: str) -> Fix | None:
     found = _DID_YOU_MEAN.search(e.message)
     if found and isinstance(e, NameError_):
         return Fix(f"Change to `{found[1]}`", span.start, span.end, found[1])
-    if isinstance(e, SyntaxError_) and span.start > 0:
-        pair = text[span.start - 1:span.start + 1]
-        if pair in ("&&", "||"):
-            return Fix(f"Change `{pair}` to `{pair[0]}`", span.start - 1, span.start + 1,
-                       pair[0])
+    if isinstance(e, SyntaxError_):
+        for start in (span.start, span.start - 1):
+            pair = text[max(start, 0):start + 2]
+            if start >= 0 and pair in ("&&", "||"):
+                return Fix(f"Change `{pair}` to `{pair[0]}`", start, start + 2, pair[0])
     if "cannot be compared with" in e.message:
         return _boolean_comparison_fix(span, text)
     return None
