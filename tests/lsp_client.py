@@ -112,9 +112,10 @@ class LspClient:
         return self.wait_for("textDocument/publishDiagnostics",
                              lambda p: p["uri"] == uri)["diagnostics"]
 
-    def initialize(self, root: Path, options: dict[str, Any] | None = None) -> dict[str, Any]:
+    def initialize(self, root: Path, options: dict[str, Any] | None = None,
+                   capabilities: dict[str, Any] | None = None) -> dict[str, Any]:
         result = self.result("initialize", {
-            "processId": None, "rootUri": root.as_uri(), "capabilities": {},
+            "processId": None, "rootUri": root.as_uri(), "capabilities": capabilities or {},
             "workspaceFolders": [{"uri": root.as_uri(), "name": root.name}],
             "initializationOptions": options or {}})
         self.notify("initialized", {})

@@ -103,6 +103,23 @@ def test_errors_get_diagnostics_with_utf16_ranges_and_a_change_clears_them(
     assert client.diagnostics(uri) == []
 
 
+def test_a_client_that_prefers_utf8_positions_gets_them(workspace: Path) -> None:
+    c = LspClient(cwd=workspace)
+    try:
+        caps = c.initialize(workspace, capabilities={"general": {"positionEncodings": ["utf-8"]}})
+        assert caps["capabilities"]["positionEncoding"] == "utf-8"
+        path = workspace / "utf8.cltl"
+        text = "var count: int\nspec /* é𝄞 */ G(cont >= 0)\n"
+        path.write_text(text, encoding="utf-8")
+        uri = c.open(path)
+        [diag] = c.diagnostics(uri)
+        # `spec /* é𝄞 */ G(`: 14 ASCII bytes, 2 for é and 4 for 𝄞: `cont` starts at byte 20
+        assert diag["range"] == {"start": {"line": 1, "character": 20},
+                                 "end": {"line": 1, "character": 24}}
+    finally:
+        c.close()
+
+
 def test_a_syntax_error_is_located_and_the_last_index_stays_for_completion(
         client: LspClient, workspace: Path) -> None:
     path = workspace / "syntax.cltl"

@@ -82,7 +82,7 @@ class CosmopServer(LanguageServer):
         self.analyses[uri] = (analysis, index)
         if analysis.table is not None:
             self.good[uri] = analysis
-        lines = LineIndex(text)
+        lines = self.line_index(text)
         diagnostics = []
         for d in analysis.diagnostics:
             data = None
@@ -95,6 +95,18 @@ class CosmopServer(LanguageServer):
         self.text_document_publish_diagnostics(
             T.PublishDiagnosticsParams(uri=uri, diagnostics=diagnostics))
         return analysis, index
+
+    def line_index(self, text: str) -> LineIndex:
+        """Offsets <-> positions in the encoding agreed with the client at initialize."""
+        encoding = getattr(self.workspace, "position_encoding", None) if self._has_workspace() \
+            else None
+        return LineIndex(text, str(getattr(encoding, "value", encoding) or "utf-16"))
+
+    def _has_workspace(self) -> bool:
+        try:
+            return self.workspace is not None
+        except RuntimeError:
+            return False
 
     def current(self, uri: str) -> tuple[Analysis, NameIndex]:
         found = self.analyses.get(uri)
@@ -137,7 +149,7 @@ def _range_json(lines: LineIndex, start: int, end: int) -> dict[str, Any]:
 
 
 def _offset(ls: CosmopServer, uri: str, position: T.Position) -> int:
-    return LineIndex(ls.text_of(uri)).offset(position.line, position.character)
+    return ls.line_index(ls.text_of(uri)).offset(position.line, position.character)
 
 
 def _file_lines(ls: CosmopServer, file: str) -> LineIndex:
@@ -149,7 +161,7 @@ def _file_lines(ls: CosmopServer, file: str) -> LineIndex:
             text = Path(file).read_text(encoding="utf-8")
         except (OSError, UnicodeDecodeError):
             text = ""
-    return LineIndex(text)
+    return ls.line_index(text)
 
 
 def _location(ls: CosmopServer, file: str, start: int, end: int) -> T.Location:
@@ -210,7 +222,7 @@ def on_hover(ls: CosmopServer, params: T.HoverParams) -> T.Hover | None:
         return None
     text, start, end = found
     return T.Hover(contents=T.MarkupContent(kind=T.MarkupKind.Markdown, value=text),
-                   range=_range(LineIndex(analysis.source.text), start, end))
+                   range=_range(ls.line_index(analysis.source.text), start, end))
 
 
 @server.feature(T.TEXT_DOCUMENT_DEFINITION)
@@ -343,7 +355,7 @@ def on_document_symbol(ls: CosmopServer, params: T.DocumentSymbolParams
     module = analysis.module
     if module is None:
         return []
-    lines = LineIndex(analysis.source.text)
+    lines = ls.line_index(analysis.source.text)
     out = []
     specs = 0
     for decl, (start, end) in zip(module.decls, statement_extents(module)):
@@ -370,7 +382,7 @@ def on_prepare_rename(ls: CosmopServer, params: T.PrepareRenameParams) -> T.Rang
     occ = index.at(analysis.source.name, _offset(ls, uri, params.position))
     if occ is None:
         return None
-    return _range(LineIndex(analysis.source.text), occ.start, occ.end)
+    return _range(ls.line_index(analysis.source.text), occ.start, occ.end)
 
 
 @server.feature(T.TEXT_DOCUMENT_RENAME)
@@ -418,7 +430,7 @@ def on_formatting(ls: CosmopServer, params: T.DocumentFormattingParams
         return None  # a text that does not parse (its diagnostics say why): no edit
     if formatted == text:
         return []
-    lines = LineIndex(text)
+    lines = ls.line_index(text)
     return [T.TextEdit(range=_range(lines, 0, len(text)), new_text=formatted)]
 
 
