@@ -73,3 +73,13 @@ def test_every_statement_with_a_syntax_error_gets_a_diagnostic(tmp_path: Path) -
     # the broken `var r` is reported, the use of `r` is not, the unknown `s` is
     assert [(text.count("\n", 0, d.start), text[d.start:d.end]) for d in diags] == [
         (2, "var"), (3, "||"), (5, "&"), (7, "s")]
+
+
+def test_cosmopc_check_reads_a_scene_comment_and_an_explicit_scene_wins(tmp_path: Path) -> None:
+    spec = tmp_path / "task.cltl"
+    spec.write_text(f"// scene: {SCENE}\nimport cosmop\nscene world\nbound 2\n"
+                    "spec F(x == world.robot.at.x)\n", encoding="utf-8")
+    checked = run_cli("check", spec)
+    assert (checked.exit_code, checked.stdout) == (0, f"{spec}: ok (7 variables, 13 constraints)\n")
+    missing = run_cli("check", spec, "--scene", tmp_path / "none.toml")
+    assert missing.exit_code == 2 and "no such file" in missing.stderr
