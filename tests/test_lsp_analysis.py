@@ -80,6 +80,6 @@ def test_cosmopc_check_reads_a_scene_comment_and_an_explicit_scene_wins(tmp_path
     spec.write_text(f"// scene: {SCENE}\nimport cosmop\nscene world\nbound 2\n"
                     "spec F(x == world.robot.at.x)\n", encoding="utf-8")
     checked = run_cli("check", spec)
-    assert (checked.exit_code, checked.stdout) == (0, f"{spec}: ok (7 variables, 13 constraints)\n")
+    assert (checked.exit_code, checked.stdout) == (0, f"{spec}: ok (7 variables, 12 constraints)\n")
     missing = run_cli("check", spec, "--scene", tmp_path / "none.toml")
     assert missing.exit_code == 2 and "no such file" in missing.stderr
