@@ -600,7 +600,7 @@ def example(
     force: bool = typer.Option(False, "--force",
                                help="overwrite files there that differ (an edited task.cltl)"),
 ) -> None:
-    """Write a bundled example (task.cltl + scene.toml) into a folder.
+    """Write a bundled example (task.cltl, scene.toml and a cosmop.toml naming it) into a folder.
 
     A file already there with other content is not overwritten without --force."""
 
