@@ -49,7 +49,8 @@ def expected_scope(kind: str, value: str) -> set[str] | None:
         return {"constant.numeric.cltl"}
     table = [(DECLARATION, "keyword.declaration.cltl"), ({"bool", "int", "real"},
              "storage.type.cltl"), ({"forall", "exists", "in"}, "keyword.control.quantifier.cltl"),
-             (TEMPORAL, "keyword.operator.temporal.cltl"), (LOGICAL, "keyword.operator.logical.cltl"),
+             (TEMPORAL, "keyword.operator.temporal.cltl"),
+             (LOGICAL, "keyword.operator.logical.cltl"),
              ({"true", "false"}, "constant.language.boolean.cltl"),
              (BUILTIN, "support.function.builtin.cltl"),
              ({"==", "!=", "<=", ">=", "<", ">"}, "keyword.operator.comparison.cltl"),

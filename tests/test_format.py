@@ -106,7 +106,8 @@ def test_parentheses_are_kept_where_the_grammar_needs_them(formula: str) -> None
 
 def test_parentheses_the_grammar_does_not_need_go() -> None:
     head = "var p: bool\nvar q: bool\nvar a: int\n"
-    assert fmt(head + "spec ((p & q)) | ((a < 1)) | (F (p))\n") == head + "spec p & q | a < 1 | F p\n"
+    assert fmt(head + "spec ((p & q)) | ((a < 1)) | (F (p))\n") == (
+        head + "spec p & q | a < 1 | F p\n")
 
 
 def test_a_long_formula_breaks_at_its_loosest_operator_with_hanging_operators() -> None:
@@ -287,7 +288,7 @@ def check_deep_and_wide(tmp_path: Path, kinds: tuple[str, ...], operands: int) -
     path.write_text(HEADER + f"spec {wide}\n", encoding="utf-8")
     assert run_cli("fmt", path).exit_code == 0
     lines = path.read_text(encoding="utf-8").splitlines()
-    assert lines[5] == "spec (p | X(c + 0 > d) | F q)" and lines[6] == "   & (p | X(c + 1 > d) | F q)"
+    assert lines[5:7] == ["spec (p | X(c + 0 > d) | F q)", "   & (p | X(c + 1 > d) | F q)"]
     assert len(lines) == 5 + operands and max(map(len, lines)) <= WIDTH
 
 

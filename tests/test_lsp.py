@@ -319,7 +319,8 @@ def test_rename_refuses_names_of_the_bundled_library(client: LspClient, workspac
     text = path.read_text(encoding="utf-8")
     uri = client.open(path, text)
     client.diagnostics(uri)
-    bad = client.request("textDocument/rename", {**at(uri, text, "!carried", 0, 1), "newName": "held"})
+    bad = client.request("textDocument/rename", {**at(uri, text, "!carried", 0, 1),
+                                                 "newName": "held"})
     assert "bundled library" in bad["error"]["message"]
 
 

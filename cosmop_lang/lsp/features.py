@@ -56,7 +56,8 @@ OPERATORS: dict[str, str] = {
     "import": "`import lib`: use lib.cltl (the bundled stdlib first, then beside this file)",
     "scene": "`scene w`: the spec takes a scene file, named `w` here",
     "primitive": "`primitive P[x in S] := φ`: a transition constraint chosen by `action`",
-    "frame": "`frame φ`: φ holds at every step 0..K-1", "init": "`init φ`: φ holds at instant 0",
+    "frame": "`frame φ`: φ holds at every step 0..K-1",
+    "init": "`init φ`: φ holds at instant 0",
     "action": "`action`: the primitive chosen at each step (an implicit enum variable)",
 }
 _WORD_FORMS = {"not": "!", "and": "&", "or": "|", "implies": "->", "iff": "<->",
@@ -130,7 +131,8 @@ def describe(analysis: Analysis, decl: Declaration) -> str:
         if d.index_sets:
             sets = []
             for i, ref in enumerate(d.index_sets):
-                elems = info.index_sets[i] if info is not None and i < len(info.index_sets) else None
+                known = info is not None and i < len(info.index_sets)
+                elems = info.index_sets[i] if known else None  # type: ignore[union-attr]
                 shown = f" = {{{', '.join(elems[:12])}{', ...' if len(elems) > 12 else ''}}}" \
                     if elems is not None else ""
                 sets.append(f"`{set_ref_text(ref)}`{shown}")

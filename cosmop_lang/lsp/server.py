@@ -315,8 +315,8 @@ def _importers(ls: CosmopServer, library: Path) -> list[tuple[str, NameIndex]]:
         module, _ = ls.cosmop.library(Path(file))
         if module is None:
             continue
-        if any(isinstance(d, P.ImportDecl) and d.name == stem and
-               (Path(file).parent / f"{stem}.cltl").resolve() == Path(target) for d in module.decls):
+        beside = (Path(file).parent / f"{stem}.cltl").resolve() == Path(target)
+        if beside and any(isinstance(d, P.ImportDecl) and d.name == stem for d in module.decls):
             out.append((file, build_index([module])))
     return out
 
