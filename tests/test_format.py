@@ -183,6 +183,11 @@ def test_a_statement_with_a_comment_that_has_no_place_is_kept_as_written() -> No
     assert fmt(text) == text
 
 
+def test_a_file_with_crlf_line_ends_keeps_them() -> None:
+    assert fmt("var p:bool\r\n// c\r\nspec G p\r\n") == "var p: bool\r\n// c\r\nspec G p\r\n"
+    assert fmt("var p:bool\nspec G p\r\n") == "var p: bool\nspec G p\n"
+
+
 def test_numbers_keep_their_spelling() -> None:
     assert fmt("var r: real\nspec r == 1.50 + 007\n") == "var r: real\nspec r == 1.50 + 007\n"
 

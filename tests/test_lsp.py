@@ -353,6 +353,13 @@ def test_no_scene_gives_one_information_on_the_scene_line(client: LspClient,
     assert diag["message"].startswith("no scene file for `world`")
     client.change(uri, "// scene: ../cleanup/scene.toml\n" + text, 2)
     assert client.diagnostics(uri) == []
+    # the editor's setting finds it too
+    client.change(uri, text, 3)
+    assert client.diagnostics(uri)[0]["severity"] == 3
+    client.notify("workspace/didChangeConfiguration", {"settings": {"cosmop": {
+        "scene": str(workspace / "cleanup" / "scene.toml")}}})
+    assert client.diagnostics(uri) == []
+    client.notify("workspace/didChangeConfiguration", {"settings": {"cosmop": {"scene": ""}}})
 
 
 def test_errors_of_an_imported_library_are_shown_on_the_import_line(

@@ -8,8 +8,11 @@ from pathlib import Path
 
 import pytest
 from conftest import ROOT, run_cli
+from hypothesis import given
+from hypothesis import strategies as st
 
 from cosmop_lang.lsp.analysis import INFORMATION, Workspace
+from cosmop_lang.lsp.positions import LineIndex
 from cosmop_lang.scene.locate import locate_scene
 
 SCENE = ROOT / "examples" / "cleanup" / "scene.toml"
@@ -83,3 +86,14 @@ def test_cosmopc_check_reads_a_scene_comment_and_an_explicit_scene_wins(tmp_path
     assert (checked.exit_code, checked.stdout) == (0, f"{spec}: ok (7 variables, 12 constraints)\n")
     missing = run_cli("check", spec, "--scene", tmp_path / "none.toml")
     assert missing.exit_code == 2 and "no such file" in missing.stderr
+
+
+@given(st.text(st.sampled_from(["a", "é", "𝄞", "\n", "\r", " ", "\udcff"]), max_size=40),
+       st.sampled_from(["utf-8", "utf-16", "utf-32"]))
+def test_offsets_and_positions_convert_both_ways(text: str, encoding: str) -> None:
+    lines = LineIndex(text, encoding)
+    for offset in range(len(text) + 1):
+        if offset and text[offset - 1] == "\r" and text[offset:offset + 1] == "\n":
+            continue  # between the CR and LF of one line end: not a position
+        line, column = lines.position(offset)
+        assert lines.offset(line, column) == offset

@@ -24,8 +24,9 @@ from .verify import module_key
 def format_checked(source: Source) -> str:
     """The canonical text of `source`, verified: same AST, and formatting it changes nothing.
 
-    Raises the parser's located error for a source that does not parse, and `InternalError`
-    (naming the file) when the formatter's output fails either check."""
+    Lines end as the source's first line does (LF, or CRLF). Raises the parser's located error
+    for a source that does not parse, and `InternalError` (naming the file) when the
+    formatter's output fails either check."""
     from ..syntax.build import parse_module
 
     module = parse_module(source)
@@ -45,6 +46,9 @@ def format_checked(source: Source) -> str:
     if format_source(again, reparsed) != text:
         raise InternalError("the formatter's output for this file changes when formatted again; "
                             "nothing was written: this is a bug in cosmop-lang", path=source.name)
+    first_break = source.text.find("\n")
+    if first_break > 0 and source.text[first_break - 1] == "\r":
+        text = text.replace("\n", "\r\n")  # a file with CRLF line ends keeps them
     return text
 
 
