@@ -406,8 +406,8 @@ def test_malformed_messages_do_not_crash_the_server(client: LspClient, workspace
     client.send_bytes(b"{not json at all")
     client.send_bytes(b'{"jsonrpc": "2.0", "id": 9999, "method": "textDocument/hover", '
                       b'"params": {"position": "\xff\xfe"}}')
-    # a request whose params do not fit the protocol: pygls logs it and answers nothing
-    client.send({"id": 9998, "method": "textDocument/hover", "params": {"textDocument": 7}})
+    bad = client.request("textDocument/hover", {"textDocument": 7})
+    assert bad["error"]["code"] == -32602  # invalid params
     unknown = client.request("cosmop/noSuchMethod", {})
     assert unknown["error"]["code"] == -32601
     nowhere = client.request("textDocument/hover", {

@@ -18,7 +18,9 @@ from pathlib import Path
 from typing import Any
 
 from lsprotocol import types as T
+from pygls.exceptions import JsonRpcException
 from pygls.lsp.server import LanguageServer
+from pygls.protocol import LanguageServerProtocol
 from pygls.uris import from_fs_path, to_fs_path
 
 from ..errors import CosmopError
@@ -37,6 +39,25 @@ _KINDS = {"keyword": T.CompletionItemKind.Keyword, "variable": T.CompletionItemK
           "field": T.CompletionItemKind.Field}
 
 
+class _Protocol(LanguageServerProtocol):
+    """pygls' protocol, answering a request whose params do not fit the protocol with an
+    error response (pygls only logs it, and the client would wait for ever)."""
+
+    def structure_message(self, data: dict[str, Any]) -> Any:
+        try:
+            return super().structure_message(data)
+        except JsonRpcException as e:
+            if "id" in data and "method" in data:
+                self._send_response(data["id"], error=e.to_response_error())
+            return _Ignored()
+
+
+class _Ignored:
+    """A message already answered: pygls' handler logs its unknown version and drops it."""
+
+    jsonrpc = "ignored"
+
+
 class CosmopServer(LanguageServer):
     """The server, its workspace caches and the last analysis of every open document."""
 
@@ -48,7 +69,8 @@ class CosmopServer(LanguageServer):
         except PackageNotFoundError:
             release = "0"
         super().__init__("cosmop-lsp", release,
-                         text_document_sync_kind=T.TextDocumentSyncKind.Incremental)
+                         text_document_sync_kind=T.TextDocumentSyncKind.Incremental,
+                         protocol_cls=_Protocol)
         self.cosmop = Workspace()
         self.analyses: dict[str, tuple[Analysis, NameIndex]] = {}
         #: the last analysis of each document that got as far as a symbol table
