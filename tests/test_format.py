@@ -84,6 +84,33 @@ def test_random_specs_keep_their_ast_comments_and_are_stable(spec, seed: int,
                    if len(line.strip()) < WIDTH - 20), out
 
 
+def comment_after_tokens(path: Path, step: int) -> None:
+    """A comment after every `step`-th token of a file, one at a time: a block comment, a line
+    comment, one on a line of its own. Each must keep the AST (checked inside `fmt`), be kept,
+    and formatting must be stable."""
+    from cosmop_lang.syntax.parser import grammar_parser
+
+    text = path.read_text(encoding="utf-8")
+    tokens = list(grammar_parser().lex(text))
+    assert len(tokens) > 100
+    for tok in tokens[::step]:
+        for comment in ("/* c */", "// c\n", "\n// own\n"):
+            changed = text[:tok.end_pos] + " " + comment + text[tok.end_pos:]
+            out = fmt(changed)
+            assert sorted(c.text for c in scan_comments(changed)) == sorted(
+                c.text for c in scan_comments(out)), (tok, comment)
+
+
+def test_a_comment_after_every_40th_token_of_the_stdlib_is_kept() -> None:
+    comment_after_tokens(ROOT / "stdlib" / "cosmop.cltl", 40)
+
+
+@pytest.mark.slow
+def test_a_comment_after_every_token_of_the_stdlib_and_of_every_keyword_is_kept() -> None:
+    comment_after_tokens(ROOT / "stdlib" / "cosmop.cltl", 1)
+    comment_after_tokens(ROOT / "tests" / "editors" / "all_tokens.cltl", 1)
+
+
 # ---- the layout ----
 def test_operators_are_spaced_and_take_their_symbol_form() -> None:
     assert fmt("var p:bool\nvar q :bool\nvar c:int\n"
