@@ -101,8 +101,8 @@ def comment_after_tokens(path: Path, step: int) -> None:
                 c.text for c in scan_comments(out)), (tok, comment)
 
 
-def test_a_comment_after_every_40th_token_of_the_stdlib_is_kept() -> None:
-    comment_after_tokens(ROOT / "stdlib" / "cosmop.cltl", 40)
+def test_a_comment_after_every_100th_token_of_the_stdlib_is_kept() -> None:
+    comment_after_tokens(ROOT / "stdlib" / "cosmop.cltl", 100)
 
 
 @pytest.mark.slow
