@@ -19,8 +19,9 @@ from pathlib import Path
 from typing import Any
 
 from ..checks.names import check_definition_names
-from ..checks.symbols import SymbolTable, collect, find_import
+from ..checks.symbols import SymbolTable, collect
 from ..errors import CosmopError, NameError_, SyntaxError_, UsageError
+from ..imports import find_import
 from ..ir import program as P
 from ..ir.nodes import Node
 from ..scene.locate import config_consts, locate_scene

@@ -269,7 +269,7 @@ def on_definition(ls: CosmopServer, params: T.DefinitionParams) -> list[T.Locati
 
 def _import_target(analysis: Analysis, offset: int) -> list[T.Location] | None:
     """`import lib` under the cursor: the library file."""
-    from ..checks.symbols import find_import
+    from ..imports import find_import
 
     if analysis.module is None:
         return None
