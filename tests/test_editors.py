@@ -21,7 +21,7 @@ import pytest
 from conftest import ROOT
 
 from cosmop_lang.format.comments import scan_comments
-from cosmop_lang.syntax.parser import grammar_parser
+from cosmop_lang.syntax.parser import build_parser
 
 EDITOR = ROOT / "editors" / "vscode"
 GRAMMAR = EDITOR / "syntaxes" / "cltl.tmLanguage.json"
@@ -117,15 +117,16 @@ def test_every_token_gets_the_scope_intended(tokens: dict[str, list[Any]], path:
     lines = text.split("\n")
     per_line = by_line(tokens[str(path)])
     checked = 0
-    for tok in grammar_parser().lex(text):
+    for tok in build_parser().lex(text):
         wanted = expected_scope(tok.type, str(tok))
-        scopes = scope_at(per_line.get(tok.line - 1, []), utf16_column(lines[tok.line - 1],
-                                                                       tok.column - 1))
+        line = text.count("\n", 0, tok.start_pos)
+        column = tok.start_pos - (text.rfind("\n", 0, tok.start_pos) + 1)
+        scopes = scope_at(per_line.get(line, []), utf16_column(lines[line], column))
         if wanted is None:
             assert not any(s.startswith(("keyword", "constant", "comment")) for s in scopes), (
                 tok, scopes)
             continue
-        assert wanted & set(scopes), f"{path.name}:{tok.line}:{tok.column} {str(tok)!r}: {scopes}"
+        assert wanted & set(scopes), f"{path.name}:{line + 1}:{column + 1} {str(tok)!r}: {scopes}"
         checked += 1
     assert checked > 20
 

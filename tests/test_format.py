@@ -88,10 +88,10 @@ def comment_after_tokens(path: Path, step: int) -> None:
     """A comment after every `step`-th token of a file, one at a time: a block comment, a line
     comment, one on a line of its own. Each must keep the AST (checked inside `fmt`), be kept,
     and formatting must be stable."""
-    from cosmop_lang.syntax.parser import grammar_parser
+    from cosmop_lang.syntax.parser import build_parser
 
     text = path.read_text(encoding="utf-8")
-    tokens = list(grammar_parser().lex(text))
+    tokens = list(build_parser().lex(text))
     assert len(tokens) > 100
     for tok in tokens[::step]:
         for comment in ("/* c */", "// c\n", "\n// own\n"):

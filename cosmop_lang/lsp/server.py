@@ -410,7 +410,8 @@ def on_prepare_rename(ls: CosmopServer, params: T.PrepareRenameParams) -> T.Rang
 @server.feature(T.TEXT_DOCUMENT_RENAME)
 def on_rename(ls: CosmopServer, params: T.RenameParams) -> T.WorkspaceEdit | None:
     from ..resources import data_dir
-    from ..syntax.parser import KEYWORDS
+    from ..source import Source
+    from ..syntax.build import parse_module
 
     uri = params.text_document.uri
     analysis, index = ls.current(uri)
@@ -418,7 +419,13 @@ def on_rename(ls: CosmopServer, params: T.RenameParams) -> T.WorkspaceEdit | Non
     new = params.new_name
     if occ is None:
         return None
-    if not _NAME.fullmatch(new) or new in KEYWORDS:
+    valid = _NAME.fullmatch(new) is not None
+    if valid:
+        try:  # a name is what the parser takes as one: not a reserved word
+            parse_module(Source("<rename>", f"var {new}: bool"))
+        except CosmopError:
+            valid = False
+    if not valid:
         raise ValueError(f"`{new}` is not a name (or is a reserved word)")
     if occ.target[0] == "global":
         decl = index.declarations.get(occ.name)
