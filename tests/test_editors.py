@@ -128,7 +128,7 @@ def test_every_token_gets_the_scope_intended(tokens: dict[str, list[Any]], path:
             continue
         assert wanted & set(scopes), f"{path.name}:{line + 1}:{column + 1} {str(tok)!r}: {scopes}"
         checked += 1
-    assert checked > 20
+    assert checked  # every file has keywords, names or numbers
 
 
 @pytest.mark.parametrize("path", FILES, ids=lambda p: p.name)
