@@ -653,6 +653,71 @@ def lsp(
     serve(tcp)
 
 
+OutOpt = typer.Option(None, "--out", "-o",
+                      help="results file, JSON Lines [<config stem>.results.jsonl]")
+ResumeOpt = typer.Option(False, "--resume", help="continue the results file: skip its tasks")
+WorkersOpt = typer.Option(None, "--workers", "-w", min=0,
+                          help="worker processes of the local cluster [one per core]; "
+                               "0: run in this process, without Dask")
+SchedulerOpt = typer.Option(None, "--scheduler",
+                            help="join an existing Dask cluster: tcp://HOST:PORT")
+
+
+@app.command()
+def campaign(
+    config: Path = typer.Argument(..., help="campaign config (TOML)", metavar="CONFIG.toml"),
+    seeds: str | None = typer.Option(None, "--seeds", help="seeds: 1-200, 1,5,9 or 1-10,20"),
+    humans: str | None = typer.Option(None, "--humans", help="people counts: 3,6,12"),
+    out: Path | None = OutOpt,
+    resume: bool = ResumeOpt,
+    workers: int | None = WorkersOpt,
+    scheduler: str | None = SchedulerOpt,
+) -> None:
+    """Run a grid of seeded executions among people (scenes x tasks x people x behaviours x
+    limits x seeds) on Dask; records in a JSON Lines file, a summary beside it.
+
+    Exit codes: 0 every run finished, completed and safe; 5 some run incomplete or unsafe
+    (the summary names them); 3 interrupted or some task timed out; 2 bad config or flags, an
+    existing results file without --resume, workers of another cosmop-lang version, or Dask
+    not installed; 4 an internal error or a disagreement between runs.
+    """
+
+    def body() -> int:
+        from .campaign.commands import campaign_main
+
+        return campaign_main(config, seeds=seeds, humans=humans, out=out, resume=resume,
+                             workers=workers, scheduler=scheduler)
+
+    guarded(body)
+
+
+@app.command()
+def sweep(
+    config: Path = typer.Argument(..., help="sweep config (TOML)", metavar="CONFIG.toml"),
+    backends: str | None = typer.Option(None, "--backends", help="backends, comma-separated"),
+    out: Path | None = OutOpt,
+    resume: bool = ResumeOpt,
+    workers: int | None = WorkersOpt,
+    scheduler: str | None = SchedulerOpt,
+) -> None:
+    """Run a grid of solves (scene families x bounds x backends x repeats) on Dask; records
+    in a JSON Lines file, a summary (answer, K, time per backend) beside it.
+
+    Exit codes: 0 every task answered (sat or unsat); 1 never; 3 interrupted or some solve
+    timed out; 2 bad config or flags, an existing results file without --resume, workers of
+    another cosmop-lang version, or Dask not installed; 4 an internal error or backends that
+    disagree.
+    """
+
+    def body() -> int:
+        from .campaign.commands import sweep_main
+
+        return sweep_main(config, backends=backends, out=out, resume=resume, workers=workers,
+                          scheduler=scheduler)
+
+    guarded(body)
+
+
 if __name__ != "__main__":  # imported, not run: give the importer its handlers back
     for _sig, _handler in _IMPORT_HANDLERS.items():
         signal.signal(_sig, _handler)
