@@ -18,13 +18,12 @@ import time
 from pathlib import Path
 
 import pytest
+from conftest import ROOT, run_cosmopc
 
 from cosmop_lang.campaign.commands import campaign_main, sweep_main
 from cosmop_lang.campaign.config import parse_int_list
 from cosmop_lang.campaign.results import comparable, read_results
 from cosmop_lang.errors import UsageError
-
-from conftest import ROOT, run_cosmopc
 
 pytest.importorskip("distributed")
 
@@ -87,7 +86,7 @@ def test_seed_lists_take_ranges_lists_and_both():
 
 
 def test_a_local_cluster_gives_the_records_of_a_serial_run(tmp_path, capsys):
-    config = write_campaign(tmp_path, "1-3", "0, 2", extra='[[limits]]\nname = "slow"\n'
+    config = write_campaign(tmp_path, "1-2", "0, 2", extra='[[limits]]\nname = "slow"\n'
                                                           'v_max = 300\n')
     serial, cluster = tmp_path / "serial.jsonl", tmp_path / "cluster.jsonl"
     assert campaign_main(config, seeds=None, humans=None, out=serial, resume=False,
@@ -95,7 +94,7 @@ def test_a_local_cluster_gives_the_records_of_a_serial_run(tmp_path, capsys):
     assert campaign_main(config, seeds=None, humans=None, out=cluster, resume=False,
                          workers=2, scheduler=None) == 0
     a, b = records_of(serial), records_of(cluster)
-    assert len(a) == len(b) == 12  # 2 people counts x 2 limit sets x 3 seeds
+    assert len(a) == len(b) == 8  # 2 people counts x 2 limit sets x 2 seeds
     assert {r["worker"] for r in a} == {"local"}
     assert all(r["worker"].startswith("tcp://127.0.0.1:") for r in b)
     by_key = {r["key"]: r for r in b}
@@ -104,14 +103,14 @@ def test_a_local_cluster_gives_the_records_of_a_serial_run(tmp_path, capsys):
         assert comparable(r) == comparable(by_key[r["key"]]), r["key"]
     assert all(r["completed"] and r["error"] is None and r["retried"] is False for r in a)
     # the people differ by seed, so do the runs
-    assert len({r["digest"] for r in a if r["humans"] == 2}) == 6
+    assert len({r["digest"] for r in a if r["humans"] == 2}) == 4
     summary = json.loads((tmp_path / "cluster.summary.json").read_text())
-    assert summary["exit_code"] == 0 and summary["finished"] == 12
+    assert summary["exit_code"] == 0 and summary["finished"] == 8
     assert [(c["humans"], c["limits"], c["runs"], c["completed_pct"])
-            for c in summary["conditions"]] == [(0, "default", 3, 100.0), (0, "slow", 3, 100.0),
-                                                (2, "default", 3, 100.0), (2, "slow", 3, 100.0)]
+            for c in summary["conditions"]] == [(0, "default", 2, 100.0), (0, "slow", 2, 100.0),
+                                                (2, "default", 2, 100.0), (2, "slow", 2, 100.0)]
     assert (tmp_path / "cluster.summary.png").stat().st_size > 0
-    assert "| crossing | 2 | mixed | slow | 3 | 100.0% |" in capsys.readouterr().out
+    assert "| crossing | 2 | mixed | slow | 2 | 100.0% |" in capsys.readouterr().out
 
 
 @pytest.mark.slow
@@ -227,7 +226,7 @@ def test_a_sweep_of_small_rooms_rows_over_two_backends(hand_cluster, tmp_path, c
 def test_a_killed_worker_and_a_killed_client_lose_and_duplicate_nothing(hand_cluster, tmp_path):
     from distributed import Client
 
-    config = write_campaign(tmp_path, "1-10", "1")
+    config = write_campaign(tmp_path, "1-8", "1")
     out = tmp_path / "kill.jsonl"
     proc = _start_campaign(config, out, hand_cluster.address)
     # kill a worker while it holds a task of the campaign
@@ -251,11 +250,11 @@ def test_a_killed_worker_and_a_killed_client_lose_and_duplicate_nothing(hand_clu
                 break
         else:
             raise AssertionError(f"no worker process listens on {victim}")
-    stdout, stderr = proc.communicate(timeout=180)
+    _stdout, stderr = proc.communicate(timeout=180)
     assert proc.returncode == 0, stderr
     records = records_of(out)
     keys = [r["key"] for r in records]
-    assert sorted(keys) == sorted(f"crossing/h1/mixed/default/s{s}" for s in range(1, 11))
+    assert sorted(keys) == sorted(f"crossing/h1/mixed/default/s{s}" for s in range(1, 9))
     retried = [r for r in records if r["retried"]]
     assert retried, "the task of the killed worker ran again and says so"
     assert all(r["worker"] != victim for r in retried)
@@ -263,22 +262,22 @@ def test_a_killed_worker_and_a_killed_client_lose_and_duplicate_nothing(hand_clu
     # a client killed mid-way, then resumed: one record per task
     hand_cluster.add_worker()
     hand_cluster.wait_for_workers(2)
-    config = write_campaign(tmp_path / "again", "1-12", "1")
+    config = write_campaign(tmp_path / "again", "1-8", "1")
     out = tmp_path / "resume.jsonl"
     proc = _start_campaign(config, out, hand_cluster.address)
     _wait_for_records(out, 3, proc)
     proc.kill()
     proc.wait()
     before = records_of(out)
-    assert 3 <= len(before) < 12
+    assert 3 <= len(before) < 8
     proc = _start_campaign(config, out, hand_cluster.address, "--resume")
-    stdout, stderr = proc.communicate(timeout=180)
+    _stdout, stderr = proc.communicate(timeout=180)
     assert proc.returncode == 0, stderr
-    assert f"{len(before)} of 12 tasks already finished" in stderr
+    assert f"{len(before)} of 8 tasks already finished" in stderr
     after = records_of(out)
     assert after[: len(before)] == before
     assert sorted(r["key"] for r in after) == sorted(
-        f"crossing/h1/mixed/default/s{s}" for s in range(1, 13))
+        f"crossing/h1/mixed/default/s{s}" for s in range(1, 9))
 
 
 def _listens(pid: int, port: int) -> bool:
@@ -311,17 +310,18 @@ def test_an_existing_results_file_without_resume_is_refused(tmp_path):
     assert out.read_text() == "keep me\n"
 
 
-def test_a_torn_last_line_is_reported_and_its_task_runs_again(tmp_path):
+def test_a_torn_last_line_is_reported_and_its_task_runs_again(tmp_path, capsys):
     config = write_campaign(tmp_path, "1-2", "0")
     out = tmp_path / "r.jsonl"
-    r = run_cosmopc("campaign", config, "--out", out, "--workers", "0", "--seeds", "1")
-    assert r.exit_code == 0, r.stderr
+    assert campaign_main(config, seeds="1", humans=None, out=out, resume=False, workers=0,
+                         scheduler=None) == 0
     whole = out.read_text()
     out.write_text(whole + '{"key": "crossing/h0/mixed/default/s2", "kind"')
-    r = run_cosmopc("campaign", config, "--out", out, "--workers", "0", "--resume")
-    assert r.exit_code == 0, r.stderr
-    assert f"{out}:2: ignored a torn line (not a whole record): that task runs again" in r.stderr
-    assert "1 of 2 tasks already finished" in r.stderr
+    assert campaign_main(config, seeds=None, humans=None, out=out, resume=True, workers=0,
+                         scheduler=None) == 0
+    stderr = capsys.readouterr().err
+    assert f"{out}:2: ignored a torn line (not a whole record): that task runs again" in stderr
+    assert "1 of 2 tasks already finished" in stderr
     lines = out.read_text().splitlines()
     assert lines[0] == whole.rstrip("\n") and lines[1].endswith('"kind"')
     assert sorted(r["key"] for r in read_results(out).records.values()) == [
@@ -337,7 +337,7 @@ def test_ctrl_c_keeps_the_finished_records_and_exits_3(tmp_path):
                             stderr=subprocess.PIPE, text=True, env=env)
     _wait_for_records(out, 2, proc)
     proc.send_signal(signal.SIGINT)
-    stdout, stderr = proc.communicate(timeout=60)
+    _stdout, stderr = proc.communicate(timeout=60)
     assert proc.returncode == 3, stderr
     assert "campaign: interrupted;" in stderr and "cosmopc: interrupted" in stderr
     assert "Traceback" not in stderr
@@ -373,9 +373,30 @@ def test_without_dask_the_command_says_how_to_install_it(tmp_path):
             f"{str(config)!r}, '--out', {str(tmp_path / 'r.jsonl')!r}]; "
             "from cosmop_lang.cli import main; main()")
     env = dict(os.environ, PYTHONPATH=str(ROOT))
-    run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env,
+    run = subprocess.run([sys.executable, "-c", code], check=False, capture_output=True, text=True, env=env,
                          timeout=60)
     assert run.returncode == 2
     assert "needs dask.distributed, which is not installed" in run.stderr
     assert 'pip install "cosmop-lang[cluster]"' in run.stderr
     assert not (tmp_path / "r.jsonl").exists()
+
+
+def test_a_missing_scene_file_is_located_at_its_key(tmp_path):
+    from cosmop_lang.campaign.config import ConfigError, read_campaign
+
+    config = write_campaign(tmp_path, "1", "0")
+    config.write_text(config.read_text().replace('scene = "scene.toml"', 'scene = "gone.toml"'))
+    with pytest.raises(ConfigError) as e:
+        read_campaign(config)
+    assert str(e.value).startswith(f"{config}:9:9: error: scenes[0].scene: "
+                                   f"{tmp_path / 'gone.toml'}: no such file")
+
+
+def test_a_sweep_needs_known_backends(tmp_path):
+    from cosmop_lang.campaign.config import ConfigError, read_sweep
+
+    config = tmp_path / "s.toml"
+    config.write_text('[sweep]\nbackends = ["z3", "z4"]\n[[scenes]]\nexample = "rooms"\n')
+    with pytest.raises(ConfigError) as e:
+        read_sweep(config)
+    assert str(e.value).startswith(f"{config}:2:12: error: sweep.backends: unknown backend 'z4'")

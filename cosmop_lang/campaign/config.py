@@ -16,7 +16,7 @@ from decimal import Decimal
 from pathlib import Path
 from typing import Any
 
-from ..errors import CosmopError, UsageError
+from ..errors import CosmopError, FileError, UsageError
 from ..source import Source, Span
 from .tasks import BEHAVIOURS, SceneCase
 
@@ -309,7 +309,10 @@ class _Reader:
                 base = self.path.parent
                 cases.append((Path(entry["task"]).parent.name or Path(entry["task"]).stem,
                               S.file_texts(base / entry["task"], base / entry["scene"])))
-        except ConfigError:
+        except FileError as e:
+            for key in ("task", "scene"):
+                if key in entry and e.path == str(self.path.parent / entry[key]):
+                    raise self.error((*where, key), f"{e.path}: {e.message}", e.hint) from None
             raise
         name = entry.get("name")
         if name is not None and (not isinstance(name, str) or not re.fullmatch(r"[\w.+-]+", name)):

@@ -175,9 +175,9 @@ def check_workers(client: Any, scheduler: str | None) -> None:
 
     def worker_build_id() -> str:  # nested: cloudpickle ships it by value
         try:
-            from cosmop_lang.campaign.execute import build_id as worker_build
+            import importlib
 
-            return worker_build()
+            return str(importlib.import_module("cosmop_lang.campaign.execute").build_id())
         except Exception as e:  # noqa: BLE001 - reported to the client
             return f"missing ({type(e).__name__}: {e})"
 

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from pathlib import Path
+
 from ..errors import CosmopError
 from ..resources import data_dir
 from ..source import Source

@@ -159,9 +159,9 @@ def campaign_markdown(doc: dict[str, Any]) -> str:
              f"{doc['finished']} of {doc['tasks']} runs recorded in {doc['results']}"
              + (f"; {doc['missing']} not run" if doc["missing"] else "")
              + f"; exit code {doc['exit_code']}.", "",
-             "| scene | people | behaviour | limits | runs | completed | unsafe runs | "
-             "robot-at-fault | contacts | replans | min dist moving (min / median) mm | "
-             "min dist to a person mm | sim time median (max) s | errors | retried |",
+             ("| scene | people | behaviour | limits | runs | completed | unsafe runs | "
+              "robot-at-fault | contacts | replans | min dist moving (min / median) mm | "
+              "min dist to a person mm | sim time median (max) s | errors | retried |"),
              "|---|---:|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
     for c in doc["conditions"]:
         sim = c["sim_time"]
@@ -226,6 +226,10 @@ def plot_campaign(doc: dict[str, Any], path: Path) -> Path | None:
         ys = [c["min_distance_moving"]["min"] if c["min_distance_moving"] else float("nan")
               for c in cs]
         b.plot(xs, ys, marker="o", label=label)
+    from matplotlib.ticker import MaxNLocator
+
+    for axis in (a, b):
+        axis.xaxis.set_major_locator(MaxNLocator(integer=True))
     a.set(xlabel="people", ylabel="completed runs (%)", ylim=(0, 105))
     b.set(xlabel="people", ylabel="least distance while moving, over runs (mm)")
     a.legend(fontsize="small")
