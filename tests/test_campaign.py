@@ -332,17 +332,19 @@ def test_ctrl_c_keeps_the_finished_records_and_exits_3(tmp_path):
     config = write_campaign(tmp_path, "1-40", "0")
     out = tmp_path / "r.jsonl"
     env = dict(os.environ, PYTHONPATH=str(ROOT))
+    # a Ctrl-C at a terminal: SIGINT to the whole process group, the cluster's workers too
     proc = subprocess.Popen([sys.executable, "-m", "cosmop_lang.cli", "campaign", str(config),
-                             "--out", str(out), "--workers", "0"], stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True, env=env)
+                             "--out", str(out), "--workers", "2"], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True, env=env, start_new_session=True)
     _wait_for_records(out, 2, proc)
-    proc.send_signal(signal.SIGINT)
+    os.killpg(proc.pid, signal.SIGINT)
     _stdout, stderr = proc.communicate(timeout=60)
     assert proc.returncode == 3, stderr
     assert "campaign: interrupted;" in stderr and "cosmopc: interrupted" in stderr
     assert "Traceback" not in stderr
     kept = records_of(out)
     assert 2 <= len(kept) < 40
+    assert all(r["error"] is None for r in kept)
     summary = json.loads((tmp_path / "r.summary.json").read_text())
     assert summary["interrupted"] and summary["finished"] == len(kept)
     assert summary["exit_code"] == 3

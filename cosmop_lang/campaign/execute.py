@@ -147,6 +147,7 @@ def _on_dask(jobs: list[Job], plans: dict[str, PlanJob], sink: Sink, *, workers:
                 silence_logs=logging.ERROR)
             out.where = f"a LocalCluster of {n} worker{'s' if n != 1 else ''}"
             client = distributed.Client(cluster)
+            ignore_interrupts(client)
         else:
             try:
                 client = distributed.Client(scheduler, timeout="10s")
@@ -162,6 +163,25 @@ def _on_dask(jobs: list[Job], plans: dict[str, PlanJob], sink: Sink, *, workers:
         if cluster is not None:
             cluster.close()
     return out
+
+
+def ignore_interrupts(client: Any) -> None:
+    """Make the LocalCluster's worker processes ignore SIGINT: a Ctrl-C at the terminal
+    reaches the whole process group, and the client, not each worker, stops the campaign
+    (workers would die printing tracebacks). Workers the nanny restarts get it too."""
+    from distributed.diagnostics.plugin import WorkerPlugin
+
+    class IgnoreInterrupts(WorkerPlugin):  # local: cloudpickle ships it by value
+        name = "cosmop-ignore-sigint"
+
+        def setup(self, worker: Any) -> None:
+            import signal
+            import threading
+
+            if threading.current_thread() is threading.main_thread():
+                signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+    client.register_plugin(IgnoreInterrupts())
 
 
 def check_workers(client: Any, scheduler: str | None) -> None:
