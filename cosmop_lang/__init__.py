@@ -26,6 +26,7 @@ benchmarks/import_graph.py):
   rendering: report
   execution: runtime
   commands: run, compiler, api, lsp
+  campaigns: campaign
   package: __init__
   interface: cli
 """

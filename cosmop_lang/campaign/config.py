@@ -200,7 +200,7 @@ class _Reader:
                      known: set[str]) -> None:
         for key in table:
             if key not in known:
-                from ..check.symbols import suggest
+                from ..checks.symbols import suggest
 
                 raise self.error((*where, key), f"unknown key `{key}`{suggest(key, sorted(known))}",
                                  hint="keys here: " + ", ".join(sorted(known)))

@@ -146,19 +146,17 @@ def load_case_program(case: SceneCase, run: bool) -> Program:
 def solve_plan(case: SceneCase, backend: str, timeout: float | None) -> dict[str, Any]:
     """Solve a scene's task at its bound as `cosmopc run` does: {"status", "bound", "steps",
     "digest", "reason"}; steps only for "sat"; a failure is status "error" with its message."""
-    from ..compiler import solve
-    from ..model.plan import extract_plan
-    from ..run import numeric_steps
+    from ..api import solve
 
     out: dict[str, Any] = {"scene": case.name, "bound": case.bound, "backend": backend,
                            "steps": [], "reason": ""}
     try:
         program = load_case_program(case, run=True)
-        outcome = solve(program, case.bound, backend, timeout)
-        out["status"] = outcome.status
-        out["reason"] = outcome.reason
-        if outcome.trace is not None:
-            out["steps"] = numeric_steps(extract_plan(program, outcome.trace) or [])
+        result = solve(program, bound=case.bound, backend=backend, timeout=timeout)
+        out["status"] = result.status
+        out["reason"] = result.reason
+        if result.plan is not None:
+            out["steps"] = [dict(s) for s in result.plan]
     except CosmopError as e:
         out.update(status="error", reason=str(e), exit_code=e.exit_code)
     out["digest"] = _digest(out["steps"])
@@ -262,8 +260,7 @@ def contact_fields(result: Any, d: dict[str, Any]) -> dict[str, Any]:
 
 def solve_task(params: SolveParams) -> dict[str, Any]:
     """Solve the scene's task at `params.bound` on `params.backend`: answer, K and timings."""
-    from ..compiler import solve
-    from ..search import smallest_bound
+    from ..api import solve
 
     start = time.perf_counter()
     case = params.case
@@ -271,16 +268,16 @@ def solve_task(params: SolveParams) -> dict[str, Any]:
     try:
         program = load_case_program(case, run=False)
         if params.bound == "auto":
-            outcome = smallest_bound(program, 0, max(100, case.bound or 0),
-                                     backend=params.backend, timeout=params.timeout)
+            result = solve(program, bound="auto", min_bound=0,
+                           max_bound=max(100, case.bound or 0), backend=params.backend,
+                           timeout=params.timeout)
         else:
             K = case.bound if params.bound == "task" else int(params.bound)
-            outcome = solve(program, K, params.backend, params.timeout)
-        record.update(status=outcome.status, K=outcome.bound, reason=outcome.reason)
-        if outcome.trace is not None:
-            values = outcome.trace.numeric_values()
-            record["trace_digest"] = _digest({repr(k): v for k, v in sorted(values.items())})
-        timings = {k: round(v, 6) for k, v in outcome.timings.items()}
+            result = solve(program, bound=K, backend=params.backend, timeout=params.timeout)
+        record.update(status=result.status, K=result.bound, reason=result.reason)
+        if result.trace is not None:
+            record["trace_digest"] = _digest(result.trace)
+        timings = {k: round(v, 6) for k, v in result.timings.items()}
     except CosmopError as e:
         record.update(status="error", K=None)
         record["error"] = {"type": type(e).__name__, "exit_code": e.exit_code, "message": str(e)}
