@@ -402,3 +402,17 @@ def test_a_sweep_needs_known_backends(tmp_path):
     with pytest.raises(ConfigError) as e:
         read_sweep(config)
     assert str(e.value).startswith(f"{config}:2:12: error: sweep.backends: unknown backend 'z4'")
+
+
+def test_a_task_that_fails_records_its_error_and_the_grid_goes_on(tmp_path, capsys):
+    config = write_campaign(tmp_path, "1", "40, 0")  # 40 people do not fit in the 4 m room
+    out = tmp_path / "r.jsonl"
+    code = campaign_main(config, seeds=None, humans=None, out=out, resume=False, workers=0,
+                         scheduler=None)
+    failed, ran = records_of(out)
+    assert failed["key"] == "crossing/h40/mixed/default/s1"
+    assert failed["error"]["type"] == "InputError" and failed["error"]["exit_code"] == 2
+    assert "cannot place 40 people" in failed["error"]["message"]
+    assert ran["key"] == "crossing/h0/mixed/default/s1" and ran["completed"]
+    assert code == 2
+    assert "**errors** (1): crossing/h40/mixed/default/s1" in capsys.readouterr().out
