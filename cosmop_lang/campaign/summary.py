@@ -40,8 +40,7 @@ def campaign_conditions(records: list[dict[str, Any]]) -> list[dict[str, Any]]:
     for r in records:
         groups[(r["scene"], r["humans"], r["behaviour"], r["limits"])].append(r)
     out = []
-    for (scene, humans, behaviour, limits), rs in sorted(groups.items(),
-                                                         key=lambda kv: tuple(map(str, kv[0]))):
+    for (scene, humans, behaviour, limits), rs in sorted(groups.items()):  # people as numbers
         ran = [r for r in rs if r.get("error") is None]
         completed = sum(bool(r.get("completed")) for r in ran)
         out.append({
