@@ -21,6 +21,7 @@ from strategies import Spec, bool_specs, core_specs, examples, pieces, pinned_te
 from cosmop_lang.certify.evaluate import Evaluator
 from cosmop_lang.compiler import Program, certify, load_program, solve
 from cosmop_lang.ir.nodes import to_sexpr
+from cosmop_lang.ir.types import BOOL
 
 
 def installed_backends() -> list[str]:
@@ -46,7 +47,7 @@ def all_boolean_traces(program: Program, bound: int):
     """Every assignment of every Boolean variable instance at every instant 0..bound."""
     keys = [(info.name, index) for info in program.table.vars.values()
             for index in info.instances()]
-    assert all(program.table.vars[name].type == "bool" for name, _ in keys)
+    assert all(program.table.vars[name].type == BOOL for name, _ in keys)
     width = bound + 1
     for bits in itertools.product((False, True), repeat=len(keys) * width):
         yield {key: list(bits[i * width:(i + 1) * width]) for i, key in enumerate(keys)}

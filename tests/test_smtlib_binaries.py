@@ -25,6 +25,7 @@ from hypothesis import strategies as st
 from strategies import Spec, core_specs, examples
 
 from cosmop_lang.compiler import certify, compile_problem, load_program, solve
+from cosmop_lang.ir.types import BOOL
 from cosmop_lang.pipeline.encoding import Encoding
 
 
@@ -160,7 +161,7 @@ def check_binaries_agree(tmp_path: Path, text: str, bound: int) -> str:
 def _default(symbol: str, program: Any) -> Any:
     """A value for a symbol the model left out (any value will do): its sort's zero."""
     name = symbol.split("@")[0].split(".")[0]
-    return False if program.table.vars[name].type == "bool" else 0
+    return False if program.table.vars[name].type == BOOL else 0
 
 
 HAND_WRITTEN = {

@@ -22,9 +22,9 @@ def certify(program: Program, trace: Trace) -> None:
     enum_index = {m: i for e in table.enums.values() for i, m in enumerate(e.members)}
     values = trace.numeric_values()
     for key, row in values.items():
-        vtype = str(table.vars[key[0]].type)
-        if vtype.startswith("enum:"):
-            n = len(table.enums[vtype[5:]].members)
+        enum = table.vars[key[0]].type.enum_name
+        if enum is not None:
+            n = len(table.enums[enum].members)
             for k, v in enumerate(row):
                 if not (isinstance(v, int) and 0 <= v < n):
                     raise CertificationError(

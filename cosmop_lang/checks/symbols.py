@@ -13,10 +13,9 @@ from typing import Any
 
 from ..errors import NameError_, UsageError
 from ..ir import program as P
+from ..ir.types import BASE_TYPES, Type, enum_type
 from ..scene.model import Scene
 from ..source import Span
-
-BASE_TYPES = ("bool", "int", "real")
 
 
 @dataclass
@@ -24,7 +23,7 @@ class VarInfo:
     """A declared state variable; `index_sets` holds the element names of each index."""
 
     name: str
-    type: str  # 'bool' | 'int' | 'real' | 'enum:NAME'
+    type: Type
     span: Span
     index_sets: tuple[tuple[str, ...], ...] = ()
     index_set_names: tuple[str, ...] = ()
@@ -163,7 +162,7 @@ def _collect_decl(
     if isinstance(decl, P.VarDecl):
         table.declare(decl.name, decl.span, "this variable")
         pending_vars.append(decl)
-        table.vars[decl.name] = VarInfo(decl.name, "?", decl.span)  # typed once all are known
+        table.vars[decl.name] = VarInfo(decl.name, None, decl.span)  # type: ignore[arg-type]  # typed once all are known
     elif isinstance(decl, P.ConstDecl):
         table.declare(decl.name, decl.span, "this constant")
         table.consts[decl.name] = decl
@@ -236,9 +235,9 @@ def _declare_scene_sets(table: SymbolTable, decl: P.SceneDecl, scene: Scene) -> 
 
 def _declare_var(table: SymbolTable, decl: P.VarDecl) -> None:
     if decl.type_name in BASE_TYPES:
-        vtype = decl.type_name
+        vtype = BASE_TYPES[decl.type_name]
     elif decl.type_name in table.enums:
-        vtype = f"enum:{decl.type_name}"
+        vtype = enum_type(decl.type_name)
     else:
         raise NameError_(
             f"unknown type `{decl.type_name}`; expected bool, int, real or an enum",

@@ -1,21 +1,20 @@
 """Type rules: int, real, bool and enums; linearity of products and divisions.
 
-Types are strings: 'bool', 'int', 'real' or 'enum:NAME'. The expander asks these functions for
-the type of every core node it builds and gets a located `TypeError_` when a rule is broken.
+Types are `ir.types.Type` values (BOOL, INT, REAL, `enum_type(NAME)`). The expander asks these
+functions for the type of every core node it builds and gets a located `TypeError_` when a rule
+is broken.
 """
 
 from __future__ import annotations
 
 from ..errors import TypeError_
+from ..ir.types import BOOL, Type
+from ..ir.types import join_numeric as join_numeric
 from ..source import Span
 
-NUMERIC = ("int", "real")
 
-
-def describe(t: str) -> str:
-    if t.startswith("enum:"):
-        return f"a value of enum `{t[5:]}`"
-    return {"bool": "a formula (bool)", "int": "an int term", "real": "a real term"}.get(t, t)
+def describe(t: Type) -> str:
+    return t.describe()
 
 
 def text_of(span: Span | None) -> str:
@@ -27,49 +26,45 @@ def text_of(span: Span | None) -> str:
     return f"`{' '.join(text.split())}`"
 
 
-def expect_bool(t: str, span: Span | None, context: str = "") -> None:
-    if t != "bool":
+def expect_bool(t: Type, span: Span | None, context: str = "") -> None:
+    if t != BOOL:
         where = f" {context}" if context else ""
         raise TypeError_(
-            f"expected a formula (bool){where}, but {text_of(span)} is {describe(t)}",
+            f"expected a formula (bool){where}, but {text_of(span)} is {t.describe()}",
             span,
-            hint="compare it, e.g. `c > 0`" if t in NUMERIC else None,
+            hint="compare it, e.g. `c > 0`" if t.is_numeric else None,
         )
 
 
-def expect_numeric(t: str, span: Span | None, context: str = "") -> None:
-    if t not in NUMERIC:
+def expect_numeric(t: Type, span: Span | None, context: str = "") -> None:
+    if not t.is_numeric:
         where = f" {context}" if context else ""
         hint = None
-        if t == "bool":
+        if t == BOOL:
             hint = "booleans are formulas: combine them with & | -> <->, not arithmetic"
         raise TypeError_(
-            f"expected a number (int or real){where}, but {text_of(span)} is {describe(t)}",
+            f"expected a number (int or real){where}, but {text_of(span)} is {t.describe()}",
             span, hint=hint,
         )
 
 
-def join_numeric(a: str, b: str) -> str:
-    """Mixed int and real gives real."""
-    return "int" if a == b == "int" else "real"
-
-
-def comparison(op: str, lt: str, rt: str, lspan: Span | None, rspan: Span | None, span: Span | None) -> None:
+def comparison(op: str, lt: Type, rt: Type, lspan: Span | None, rspan: Span | None,
+               span: Span | None) -> None:
     """Check `l op r`; raise a `TypeError_` naming the offending side."""
-    if lt == "bool" or rt == "bool":
-        bad = lspan if lt == "bool" else rspan
+    if lt == BOOL or rt == BOOL:
+        bad = lspan if lt == BOOL else rspan
         raise TypeError_(
             f"{text_of(bad)} is a formula (bool) and cannot be compared with `{op}`",
             bad, hint="compare booleans with `<->` (and `!(a <-> b)` for difference)",
         )
-    if lt.startswith("enum:") or rt.startswith("enum:"):
+    if lt.is_enum or rt.is_enum:
         if op not in ("==", "!="):
-            bad = lspan if lt.startswith("enum:") else rspan
+            bad = lspan if lt.is_enum else rspan
             raise TypeError_(f"enum values are compared with == and != only, not `{op}`", bad)
         if lt != rt:
-            bad = rspan if lt.startswith("enum:") else lspan
+            bad = rspan if lt.is_enum else lspan
             raise TypeError_(
-                f"cannot compare {describe(lt)} with {describe(rt)}", bad if bad else span,
+                f"cannot compare {lt.describe()} with {rt.describe()}", bad if bad else span,
             )
         return
     expect_numeric(lt, lspan)

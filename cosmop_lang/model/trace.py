@@ -14,6 +14,7 @@ from fractions import Fraction
 from typing import Any
 
 from ..checks.symbols import SymbolTable
+from ..ir.types import BOOL, INT, REAL
 
 Key = tuple[str, tuple[str, ...]]
 
@@ -31,16 +32,17 @@ class Trace:
         """The trace whose value of `var[index]` at instant k is `lookup(var, index, k)`."""
         values: dict[Key, list[Any]] = {}
         for info in table.vars.values():
-            members = table.enums[info.type[5:]].members if info.type.startswith("enum:") else None
+            enum = info.type.enum_name
+            members = table.enums[enum].members if enum is not None else None
             for index in info.instances():
                 row = []
                 for k in range(bound + 1):
                     v = lookup(info.name, index, k)
-                    if info.type == "int":
+                    if info.type == INT:
                         v = int(v)
-                    elif info.type == "real":
+                    elif info.type == REAL:
                         v = Fraction(v)
-                    elif info.type == "bool":
+                    elif info.type == BOOL:
                         v = bool(v)
                     elif members is not None:
                         v = members[int(v)] if 0 <= int(v) < len(members) else int(v)
@@ -68,8 +70,8 @@ class Trace:
         out: dict[Key, list[Any]] = {}
         for key, row in self.values.items():
             info = self.table.vars[key[0]]
-            if info.type.startswith("enum:"):
-                members = self.table.enums[info.type[5:]].members
+            if info.type.enum_name is not None:
+                members = self.table.enums[info.type.enum_name].members
                 out[key] = [members.index(v) if isinstance(v, str) else v for v in row]
             else:
                 out[key] = row

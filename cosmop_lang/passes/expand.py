@@ -20,6 +20,7 @@ from ..checks.symbols import SymbolTable, VarInfo, resolve_set, suggest
 from ..errors import InputError, NameError_, TypeError_
 from ..ir import program as P
 from ..ir.nodes import BINARY_TEMPORAL, UNARY_TEMPORAL, Interner, Node, walk_postorder
+from ..ir.types import BOOL, INT, REAL, Type, enum_type
 from ..scene.model import Scene
 from ..source import Span
 from ..syntax.foreign import foreign_word_hint
@@ -58,6 +59,9 @@ def _record_fields(kind: type) -> tuple[str, ...]:
     return found
 
 
+#: the type of the implicit enum of primitive instances (passes.primitives)
+_ACTION = enum_type("Action")
+
 _FLIP = {"<": ">", "<=": ">=", ">": "<", ">=": "<=", "==": "==", "!=": "!="}
 
 
@@ -69,7 +73,7 @@ class Expander:
         #: `--const NAME=VALUE` values that replace the declared ones
         self.overrides = dict(overrides or {})
         self.nodes = Interner()
-        self.types: dict[int, str] = {}
+        self.types: dict[int, Type] = {}
         self._const_values: dict[str, Node] = {}
         self._const_busy: set[str] = set()
         self._def_stack: list[str] = []
@@ -79,7 +83,7 @@ class Expander:
         self.quantified: dict[int, list[tuple[str, Node]]] = {}
 
     # ---- node construction ----
-    def mk(self, op: str, args: tuple[Node, ...], attr: Any, span: Span | None, typ: str) -> Node:
+    def mk(self, op: str, args: tuple[Node, ...], attr: Any, span: Span | None, typ: Type) -> Node:
         node = self.nodes.make(op, args, attr, span)
         self.types[id(node)] = typ
         return node
@@ -90,17 +94,17 @@ class Expander:
         if too_large(value):  # checked at each fold: `A * A` chains stop here, not in bignums
             raise InputError(f"the exact value of {T.text_of(span)} has more than {MAX_DIGITS} "
                              "digits, more than cosmop-lang computes with", span)
-        return self.mk("num", (), value, span, "int" if value.denominator == 1 else "real")
+        return self.mk("num", (), value, span, INT if value.denominator == 1 else REAL)
 
     def boolean(self, value: bool, span: Span | None) -> Node:
-        return self.mk("bool", (), bool(value), span, "bool")
+        return self.mk("bool", (), bool(value), span, BOOL)
 
     def element(self, name: str) -> Elem:
         """The declared set element `name`, with its set and (for scene sets) its record."""
         set_name = self.table.elements[name]
         return Elem(name, set_name, self.table.sets[set_name].records.get(name))
 
-    def type_of(self, node: Node) -> str:
+    def type_of(self, node: Node) -> Type:
         return self.types[id(node)]
 
     def var_node(self, info: VarInfo, index: tuple[str, ...], span: Span | None) -> Node:
@@ -161,7 +165,7 @@ class Expander:
         if name in t.consts:
             return self._const(name, node.span)
         if name in t.members:
-            return self.mk("member", (), (t.members[name], name), node.span, f"enum:{t.members[name]}")
+            return self.mk("member", (), (t.members[name], name), node.span, enum_type(t.members[name]))
         if name in t.elements:
             return self.element(name)
         if name in t.defs:
@@ -187,7 +191,7 @@ class Expander:
                 raise TypeError_(
                     f"primitive `{name}` is indexed by {len(prim.bindings)} element(s): write "
                     f"`{name}[...]`", node.span)
-            return self.mk("member", (), ("Action", name), node.span, "enum:Action")
+            return self.mk("member", (), ("Action", name), node.span, _ACTION)
         candidates = list(env) + t.all_names()
         raise NameError_(f"unknown name `{name}`{suggest(name, candidates)}", node.span)
 
@@ -381,7 +385,7 @@ class Expander:
                     sub.span)
             keys.append(value.name)
         member = f"{prim.name}[{', '.join(keys)}]"
-        return self.mk("member", (), ("Action", member), node.span, "enum:Action")
+        return self.mk("member", (), ("Action", member), node.span, _ACTION)
 
     def _quantifier(self, node: Node, env: dict[str, Value]) -> Node:
         bindings: tuple[P.Binding, ...] = node.attr
@@ -425,7 +429,7 @@ class Expander:
             return self.boolean(unit, span)
         if len(out) == 1:
             return out[0]
-        return self.mk(op, tuple(out), None, span, "bool")
+        return self.mk(op, tuple(out), None, span, BOOL)
 
     def _bool_op(self, node: Node, env: dict[str, Value]) -> Node:
         op = node.op
@@ -438,34 +442,34 @@ class Expander:
                 return self.boolean(not a.attr, node.span)
             if a.op == "not":
                 return a.args[0]
-            return self.mk("not", (a,), None, node.span, "bool")
+            return self.mk("not", (a,), None, node.span, BOOL)
         a, b = args
         if op == "implies":
             if a.op == "bool":
                 return b if a.attr else self.boolean(True, node.span)
             if b.op == "bool" and b.attr:
                 return b
-        return self.mk(op, (a, b), None, node.span, "bool")
+        return self.mk(op, (a, b), None, node.span, BOOL)
 
     def _temporal(self, node: Node, env: dict[str, Value]) -> Node:
         args = tuple(self.formula(a, env, f"as an operand of `{node.op}`") for a in node.args)
-        return self.mk(node.op, args, None, node.span, "bool")
+        return self.mk(node.op, args, None, node.span, BOOL)
 
     def _lastf(self, node: Node, env: dict[str, Value]) -> Node:
         arg = self.formula(node.args[0], env, "as the argument of `last`")
-        return self.mk("lastf", (arg,), None, node.span, "bool")
+        return self.mk("lastf", (arg,), None, node.span, BOOL)
 
     def _leaf(self, node: Node, env: dict[str, Value]) -> Node:
         if node.op == "num":
             return self.num(node.attr, node.span)
         if node.op == "bool":
             return self.boolean(node.attr, node.span)
-        return self.mk("last0", (), None, node.span, "bool")
+        return self.mk("last0", (), None, node.span, BOOL)
 
     def _shift(self, node: Node, env: dict[str, Value]) -> Node:
         arg = self.core(node.args[0], env)
         t = self.type_of(arg)
-        if t == "bool":
+        if t == BOOL:
             word = {"next": "X", "prev": "Y", "wnext": "wX", "wprev": "Z"}[node.attr]
             raise TypeError_(
                 f"`{node.attr}` shifts int, real and enum terms; {T.text_of(node.args[0].span)} is "
@@ -493,7 +497,7 @@ class Expander:
                 raise TypeError_("division by zero", node.args[1].span)
             if a.op == "num" and b.op == "num":
                 return self.num(a.attr / b.attr, node.span)
-            return self.mk("div", args, None, node.span, "real")
+            return self.mk("div", args, None, node.span, REAL)
         if op == "mul" and not (_is_constant_valued(a) or _is_constant_valued(b)):
             raise TypeError_(
                 f"this term is not linear: {T.text_of(node.span)} multiplies two variable terms; "
@@ -536,7 +540,7 @@ class Expander:
             return self.boolean(_REL[op](a, b), span)
         if left.op == right.op == "member":
             return self.boolean((left.attr == right.attr) == (op == "=="), span)
-        return self.mk("cmp", (left, right), op, span, "bool")
+        return self.mk("cmp", (left, right), op, span, BOOL)
 
 
 def _is_constant_valued(node: Node) -> bool:

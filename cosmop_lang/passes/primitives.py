@@ -14,6 +14,7 @@ import itertools
 from ..checks.symbols import EnumInfo, SymbolTable, VarInfo, resolve_set
 from ..ir import program as P
 from ..ir.constraints import Constraint
+from ..ir.types import BOOL, enum_type
 from .expand import Expander
 
 ACTION_VAR = "action"
@@ -43,7 +44,7 @@ def declare_actions(table: SymbolTable) -> None:
     table.enums[ACTION_ENUM] = EnumInfo(ACTION_ENUM, tuple(members), span)
     for m in members:
         table.members[m] = ACTION_ENUM
-    table.vars[ACTION_VAR] = VarInfo(ACTION_VAR, f"enum:{ACTION_ENUM}", span)
+    table.vars[ACTION_VAR] = VarInfo(ACTION_VAR, enum_type(ACTION_ENUM), span)
 
 
 def expand_primitives(table: SymbolTable, expander: Expander) -> list[Constraint]:
@@ -58,9 +59,9 @@ def expand_primitives(table: SymbolTable, expander: Expander) -> list[Constraint
                 env[b.name] = expander.element(elem)
             name = instance_name(prim, combo)
             body = expander.formula(prim.body, env, f"as the body of primitive `{prim.name}`")
-            member = expander.mk("member", (), (ACTION_ENUM, name), prim.span, f"enum:{ACTION_ENUM}")
-            chosen = expander.mk("cmp", (action, member), "==", prim.span, "bool")
-            guarded = expander.mk("implies", (chosen, body), None, prim.span, "bool")
+            member = expander.mk("member", (), (ACTION_ENUM, name), prim.span, enum_type(ACTION_ENUM))
+            chosen = expander.mk("cmp", (action, member), "==", prim.span, BOOL)
+            guarded = expander.mk("implies", (chosen, body), None, prim.span, BOOL)
             out.append(Constraint(f"primitive {name}", prim.span,
                                   guarded, "steps"))
     for decl in table.frames:

@@ -26,9 +26,9 @@ MAX_TERMS = 20_000_000
 
 def logic_for(program: Program) -> str:
     """The SMT logic: by the variables' types, and real-valued terms of an int-only spec."""
-    types = {str(v.type) for v in program.table.vars.values()}
-    has_int = "int" in types or any(t.startswith("enum:") for t in types)
-    has_real = "real" in types
+    kinds = {v.type.kind for v in program.table.vars.values()}
+    has_int = "int" in kinds or "enum" in kinds
+    has_real = "real" in kinds
     if has_int and not has_real:
         has_real = _has_real_terms(program)
     if has_int and has_real:
@@ -45,7 +45,7 @@ def _has_real_terms(program: Program) -> bool:
     types = program.types
     for c in program.constraints:
         for n in walk_postorder(c.formula):
-            if n.op != "num" and str(types.get(id(n))) == "real":
+            if n.op != "num" and types[id(n)].kind == "real":
                 return True
     return False
 

@@ -17,6 +17,7 @@ from typing import Any
 
 from ..checks.symbols import SymbolTable
 from ..ir.nodes import Node, walk_postorder
+from ..ir.types import BOOL, Type
 from ..smt.terms import Lin, Term, TermBuilder, lin_add, lin_atom, lin_const, lin_scale
 
 STRONG = "STRONG"  # a strong shift left the trace: the atom is false
@@ -48,8 +49,8 @@ class Lowering:
         }
 
     # ---- symbols ----
-    def sort_of(self, vtype: str) -> str:
-        return {"bool": "Bool", "int": "Int", "real": "Real"}.get(vtype, "Int")
+    def sort_of(self, vtype: Type) -> str:
+        return vtype.sort
 
     def declarations(self) -> list[tuple[str, str]]:
         """Every state variable at every instant, in a stable order."""
@@ -65,9 +66,9 @@ class Lowering:
         """Enum variables range over their members' indices."""
         out = []
         for info in self.table.vars.values():
-            if not info.type.startswith("enum:"):
+            if info.type.enum_name is None:
                 continue
-            n = len(self.table.enums[info.type[5:]].members)
+            n = len(self.table.enums[info.type.enum_name].members)
             for index in info.instances():
                 for k in range(self.K + 1):
                     v = lin_atom(self.b.avar(symbol_name(info.name, index, k), "Int"))
@@ -107,7 +108,7 @@ class Lowering:
     def _var(self, n: Node) -> list[Any]:
         name, index = n.attr
         t = self.types[id(n)]
-        if t == "bool":
+        if t == BOOL:
             return [self.b.bvar(symbol_name(name, index, k)) for k in range(self.K + 1)]
         sort = self.sort_of(t)
         return [lin_atom(self.b.avar(symbol_name(name, index, k), sort)) for k in range(self.K + 1)]

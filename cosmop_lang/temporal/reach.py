@@ -26,6 +26,7 @@ from fractions import Fraction
 from typing import TYPE_CHECKING, Any
 
 from ..ir.nodes import BINARY_TEMPORAL, UNARY_TEMPORAL, walk_postorder
+from ..ir.types import BOOL
 from ..smt.terms import Term, num_text
 
 if TYPE_CHECKING:
@@ -82,10 +83,10 @@ class _Window:
         for info in table.vars.values():
             sort = lowering.sort_of(info.type)
             dom: tuple[Bound, Bound] = (None, None)
-            if info.type == "bool":
+            if info.type == BOOL:
                 dom = (0, 1)
-            elif info.type.startswith("enum:"):
-                dom = (0, len(table.enums[info.type[5:]].members) - 1)
+            elif info.type.enum_name is not None:
+                dom = (0, len(table.enums[info.type.enum_name].members) - 1)
             for index in info.instances():
                 base = info.name if not index else info.name + "." + ".".join(index)
                 self.names.append(base)
