@@ -37,8 +37,8 @@ class Program:
     table: Any
     constraints: list[Constraint]
     default_bound: int | None = None
-    #: the type of every core node, by id (the expander's table)
-    types: dict[int, Any] = field(default_factory=dict)
+    #: deprecated, None: the nodes carry their types (`Node.type`); `Lowering` ignores it
+    types: Any = None
     #: constants overridden by the caller (name -> value)
     overrides: dict[str, Fraction] = field(default_factory=dict)
     #: every declared constant's value after overrides (None: it stands for a formula)

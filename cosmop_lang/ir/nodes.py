@@ -1,7 +1,8 @@
 """IR nodes: one small immutable `Node` class for formulas and terms, with s-expression reprs.
 
 A node is an operator name (`op`), a tuple of child nodes (`args`), an operator-specific payload
-(`attr`: a name, a number, a relation) and the `span` it came from. The same class serves the
+(`attr`: a name, a number, a relation), the `span` it came from and, on core nodes, its `type`
+(an `ir.types.Type`, set by the expander; None on surface nodes). The same class serves the
 surface AST (names, calls, quantifiers, chains) and the core IR after expansion (variables,
 numbers, comparisons); `SURFACE_OPS` and `CORE_OPS` list which operators each stage may hold.
 Nodes compare by identity; `Interner` hash-conses core nodes so equal subtrees are shared.
@@ -14,6 +15,7 @@ from fractions import Fraction
 from typing import Any
 
 from ..source import Span
+from .types import BOOL, Type
 
 #: unary temporal operators on formulas
 UNARY_TEMPORAL = frozenset({"X", "wX", "Y", "Z", "F", "G", "O", "H"})
@@ -39,20 +41,24 @@ SURFACE_OPS = CORE_OPS | frozenset(
 class Node:
     """An immutable IR node; see the module docstring."""
 
-    __slots__ = ("args", "attr", "op", "span")
+    __slots__ = ("args", "attr", "op", "span", "type")
 
     op: str
     args: tuple[Node, ...]
     attr: Any
     span: Span | None
+    type: Type | None
 
     def __init__(
-        self, op: str, args: tuple[Node, ...] = (), attr: Any = None, span: Span | None = None
+        self, op: str, args: tuple[Node, ...] = (), attr: Any = None, span: Span | None = None,
+        type: Type | None = None,
     ) -> None:
-        object.__setattr__(self, "op", op)
-        object.__setattr__(self, "args", args)
-        object.__setattr__(self, "attr", attr)
-        object.__setattr__(self, "span", span)
+        setattr_ = object.__setattr__
+        setattr_(self, "op", op)
+        setattr_(self, "args", args)
+        setattr_(self, "attr", attr)
+        setattr_(self, "span", span)
+        setattr_(self, "type", type)
 
     def __setattr__(self, name: str, value: Any) -> None:
         raise AttributeError("IR nodes are immutable")
@@ -77,8 +83,11 @@ def _atom_text(node: Node) -> str:
     return node.op
 
 
-def to_sexpr(root: Node, with_spans: bool = False) -> str:
-    """The node as an s-expression, e.g. `(U p (cmp <= c 3))`; iterative, so depth is no limit."""
+def to_sexpr(root: Node, with_spans: bool = False, with_types: bool = False) -> str:
+    """The node as an s-expression, e.g. `(U p (cmp <= c 3))`; iterative, so depth is no limit.
+
+    `with_spans` adds each node's `@LINE:COL`; `with_types` adds `:TYPE` to each term that is
+    not a formula (`(add:int c:int 1:int)`)."""
     out: list[str] = []
     stack: list[Any] = [root]
     while stack:
@@ -87,10 +96,11 @@ def to_sexpr(root: Node, with_spans: bool = False) -> str:
             out.append(item)
             continue
         node: Node = item
+        typed = f":{node.type!r}" if with_types and node.type is not None and node.type != BOOL else ""
         if not node.args and node.op in ("num", "bool", "name", "var", "member", "last0"):
-            out.append(_atom_text(node))
+            out.append(_atom_text(node) + typed)
             continue
-        head = node.op
+        head = node.op + typed
         if node.attr is not None and node.op not in ("num", "bool"):
             attr = node.attr
             if isinstance(attr, tuple):
@@ -130,11 +140,13 @@ class Interner:
     def __init__(self) -> None:
         self._table: dict[tuple[Any, ...], Node] = {}
 
-    def make(self, op: str, args: tuple[Node, ...] = (), attr: Any = None, span: Span | None = None) -> Node:
+    def make(self, op: str, args: tuple[Node, ...] = (), attr: Any = None, span: Span | None = None,
+             type: Type | None = None) -> Node:
+        """The node (op, args, attr); its type follows from those, so equal keys have one type."""
         key = (op, attr, tuple(map(id, args)))
         node = self._table.get(key)
         if node is None:
-            node = Node(op, args, attr, span)
+            node = Node(op, args, attr, span, type)
             self._table[key] = node
         return node
 

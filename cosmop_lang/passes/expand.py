@@ -2,7 +2,7 @@
 
 Names are resolved (variables, constants, enum members, set elements, scene fields),
 definitions are inlined, finite quantifiers unrolled, relation chains split, constants folded
-exactly (as `Fraction`s). Every core node gets a type in `Expander.types`; each rule that can be
+exactly (as `Fraction`s). Every core node carries its type (`Node.type`); each rule that can be
 broken raises a located error (`checks.types`). Core nodes are hash-consed, so unrolled
 quantifiers and repeated definitions share their common parts.
 """
@@ -17,7 +17,7 @@ from typing import Any
 
 from ..checks import types as T
 from ..checks.symbols import SymbolTable, VarInfo, resolve_set, suggest
-from ..errors import InputError, NameError_, TypeError_
+from ..errors import InputError, InternalError, NameError_, TypeError_
 from ..ir import program as P
 from ..ir.nodes import BINARY_TEMPORAL, UNARY_TEMPORAL, Interner, Node, walk_postorder
 from ..ir.types import BOOL, INT, REAL, Type, enum_type
@@ -73,7 +73,6 @@ class Expander:
         #: `--const NAME=VALUE` values that replace the declared ones
         self.overrides = dict(overrides or {})
         self.nodes = Interner()
-        self.types: dict[int, Type] = {}
         self._const_values: dict[str, Node] = {}
         self._const_busy: set[str] = set()
         self._def_stack: list[str] = []
@@ -84,9 +83,7 @@ class Expander:
 
     # ---- node construction ----
     def mk(self, op: str, args: tuple[Node, ...], attr: Any, span: Span | None, typ: Type) -> Node:
-        node = self.nodes.make(op, args, attr, span)
-        self.types[id(node)] = typ
-        return node
+        return self.nodes.make(op, args, attr, span, typ)
 
     def num(self, value: Fraction, span: Span | None) -> Node:
         if type(value) is not Fraction:
@@ -104,8 +101,17 @@ class Expander:
         set_name = self.table.elements[name]
         return Elem(name, set_name, self.table.sets[set_name].records.get(name))
 
+    @property
+    def types(self) -> None:
+        """Deprecated: types live on the nodes (`Node.type`). Kept (None) so that callers that
+        still pass `program.types` to `Lowering`, which ignores it, keep working."""
+        return None
+
     def type_of(self, node: Node) -> Type:
-        return self.types[id(node)]
+        t = node.type
+        if t is None:
+            raise InternalError(f"internal: the {node.op} node {node!r} has no type")
+        return t
 
     def var_node(self, info: VarInfo, index: tuple[str, ...], span: Span | None) -> Node:
         return self.mk("var", (), (info.name, index), span, info.type)

@@ -16,6 +16,7 @@ from typing import Any
 from ..backends.base import Session, SmtProblem
 from ..ir.constraints import Constraint, Program
 from ..ir.nodes import walk_postorder
+from ..ir.types import REAL
 from ..model.trace import Trace
 from ..smt.terms import SmtPrinter, Term, TermBuilder
 from ..temporal.lower import Lowering, symbol_name
@@ -42,10 +43,9 @@ def logic_for(program: Program) -> str:
 
 def _has_real_terms(program: Program) -> bool:
     """Whether a non-constant term is real-valued (`ite(p, c, 0.5)`, `c / 2`)."""
-    types = program.types
     for c in program.constraints:
         for n in walk_postorder(c.formula):
-            if n.op != "num" and types[id(n)].kind == "real":
+            if n.op != "num" and n.type == REAL:
                 return True
     return False
 

@@ -15,6 +15,7 @@ import time
 from ..backends.registry import get_backend
 from ..ir.constraints import Constraint, Program
 from ..ir.nodes import Node
+from ..ir.types import BOOL
 from .encoding import Encoding
 from .request import Explanation, piece_of
 
@@ -33,8 +34,7 @@ def split_pieces(program: Program) -> list[Constraint]:
             name = c.name if not label else f"{c.name}, {label}"
             formula = part
             if guard is not None:
-                formula = Node("implies", (guard, part), None, c.span)
-                program.types[id(formula)] = program.types[id(guard)]  # a formula, as the guard
+                formula = Node("implies", (guard, part), None, c.span, BOOL)
             pieces.append(Constraint(name, part.span or c.span, formula, c.instants))
     return pieces
 

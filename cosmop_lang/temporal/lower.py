@@ -35,10 +35,11 @@ def symbol_name(var: str, index: tuple[str, ...], k: int) -> str:
 class Lowering:
     """Lowers core nodes of one program for bound K into terms of one `TermBuilder`."""
 
-    def __init__(self, table: SymbolTable, types: dict[int, str], bound: int,
+    def __init__(self, table: SymbolTable, types: object, bound: int,
                  builder: TermBuilder | None = None, max_terms: int | None = None) -> None:
+        """`types` is ignored (the nodes carry their types); it stays for the callers that
+        still pass `program.types`."""
         self.table = table
-        self.types = types
         self.K = bound
         self.b = builder or TermBuilder()
         self._memo: dict[int, list[Any]] = {}
@@ -107,10 +108,10 @@ class Lowering:
 
     def _var(self, n: Node) -> list[Any]:
         name, index = n.attr
-        t = self.types[id(n)]
+        t = n.type
         if t == BOOL:
             return [self.b.bvar(symbol_name(name, index, k)) for k in range(self.K + 1)]
-        sort = self.sort_of(t)
+        sort = t.sort
         return [lin_atom(self.b.avar(symbol_name(name, index, k), sort)) for k in range(self.K + 1)]
 
     def _not(self, n: Node) -> list[Term]:

@@ -122,7 +122,7 @@ class Templates:
         if self._window is None:
             from .lower import Lowering
 
-            self._window = Lowering(lowering.table, lowering.types, 1, self.window_builder)
+            self._window = Lowering(lowering.table, None, 1, self.window_builder)
         return self._window
 
     def _define(self, lowering: Lowering, body: Term) -> _Made:
