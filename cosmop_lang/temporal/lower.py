@@ -3,25 +3,71 @@
 A formula node becomes a list of K+1 Boolean terms; U, S, R, T, W, M, F, G, O, H use the usual
 fixpoint recurrences ([φ U ψ]_k = ψ_k ∨ (φ_k ∧ [φ U ψ]_{k+1}), ending at K), so the encoding is
 linear in |φ|·K and shared subterms become one `define-fun` per instant. A term node becomes
-K+1 values: a linear form, a min/max/abs/ite structure (split at the comparison that uses it),
-or one of the markers STRONG/WEAK when a shift on the way leaves [0, K] (the first such shift
-from the atom down decides, as docs/language.md says). Nodes are visited children first, with an
-explicit stack, so depth is no limit.
+K+1 values (`Value`): a linear form (`Lin`), a `MinMax`, `Abs` or `Ite` structure (split at the
+comparison that uses it), or `Strength.STRONG`/`Strength.WEAK` when a shift on the way leaves
+[0, K] (the first such shift from the atom down decides, as docs/language.md says). Nodes are
+visited children first, with an explicit stack, so depth is no limit.
 """
 
 from __future__ import annotations
 
+import enum
 from collections.abc import Callable
+from dataclasses import dataclass
 from fractions import Fraction
-from typing import Any
+from typing import Union
 
 from ..checks.symbols import SymbolTable
+from ..errors import InternalError, ResourceError, TypeError_
 from ..ir.nodes import Node, walk_postorder
 from ..ir.types import BOOL, Type
 from ..smt.terms import Lin, Term, TermBuilder, lin_add, lin_atom, lin_const, lin_scale
 
-STRONG = "STRONG"  # a strong shift left the trace: the atom is false
-WEAK = "WEAK"  # a weak shift left the trace: the atom is true
+
+
+class Strength(enum.Enum):
+    """The value of a term at an instant where one of its shifts leaves [0, K]."""
+
+    #: a strong shift (`next`, `prev`) left the trace: the atom over it is false
+    STRONG = "strong"
+    #: a weak shift (`wnext`, `wprev`) left the trace: the atom over it is true
+    WEAK = "weak"
+
+
+STRONG = Strength.STRONG
+WEAK = Strength.WEAK
+
+
+@dataclass(slots=True)
+class MinMax:
+    """`min(left, right)` or `max(left, right)`, kept whole so that a comparison with it splits
+    into a conjunction or disjunction of comparisons (no ite)."""
+
+    kind: str  # 'min' | 'max'
+    left: Value
+    right: Value
+
+
+@dataclass(slots=True)
+class Abs:
+    """`abs(arg)`, made an ite over `arg >= 0` where it is used."""
+
+    arg: Value
+
+
+@dataclass(slots=True)
+class Ite:
+    """`ite(cond, then, otherwise)` over a Boolean term at one instant."""
+
+    cond: Term
+    then: Value
+    otherwise: Value
+
+
+#: a term's value at one instant (a formula's value is a `Term`)
+Value = Union[Lin, MinMax, Abs, Ite, Strength]
+#: what `Lowering.at` gives per instant: a Boolean `Term` for a formula, a `Value` for a term
+Lowered = Union[Term, Value]
 
 _SHIFT_OFFSET = {"next": 1, "prev": -1, "wnext": 1, "wprev": -1}
 
@@ -42,7 +88,7 @@ class Lowering:
         self.table = table
         self.K = bound
         self.b = builder or TermBuilder()
-        self._memo: dict[int, list[Any]] = {}
+        self._memo: dict[int, list[Lowered]] = {}
         #: stop early (ResourceError) once the encoding holds more terms than this
         self.max_terms = max_terms
         self.enum_index = {
@@ -78,7 +124,7 @@ class Lowering:
         return out
 
     # ---- the lowering ----
-    def at(self, node: Node) -> list[Any]:
+    def at(self, node: Node) -> list[Lowered]:
         """The values of `node` at instants 0..K (memoised per node)."""
         memo = self._memo
         if id(node) in memo:
@@ -88,25 +134,23 @@ class Lowering:
                 continue
             rule = _RULES.get(n.op)
             if rule is None:
-                raise ValueError(f"internal: no lowering rule for core node `{n.op}`")
+                raise InternalError(f"internal: no lowering rule for the core node `{n.op}`")
             memo[id(n)] = rule(self, n)
             if self.max_terms is not None and len(self.b) > self.max_terms:
-                from ..errors import ResourceError
-
                 raise ResourceError(
                     f"the encoding grew past the limit of {self.max_terms:,} terms "
                     f"({len(self.b):,} so far at bound {self.K}); raise it with --max-terms N "
                     "or lower the bound")
         return memo[id(node)]
 
-    def _kids(self, n: Node) -> list[list[Any]]:
+    def _kids(self, n: Node) -> list[list[Lowered]]:
         return [self._memo[id(a)] for a in n.args]
 
     # formulas
     def _bool(self, n: Node) -> list[Term]:
         return [self.b.const(n.attr)] * (self.K + 1)
 
-    def _var(self, n: Node) -> list[Any]:
+    def _var(self, n: Node) -> list[Lowered]:
         name, index = n.attr
         t = n.type
         if t == BOOL:
@@ -201,23 +245,23 @@ class Lowering:
         return out
 
     # terms
-    def _num(self, n: Node) -> list[Any]:
+    def _num(self, n: Node) -> list[Value]:
         return [lin_const(n.attr)] * (self.K + 1)
 
-    def _member(self, n: Node) -> list[Any]:
+    def _member(self, n: Node) -> list[Value]:
         return [lin_const(self.enum_index[n.attr[1]])] * (self.K + 1)
 
-    def _shift(self, n: Node) -> list[Any]:
+    def _shift(self, n: Node) -> list[Value]:
         (a,) = self._kids(n)
         off = _SHIFT_OFFSET[n.attr]
         marker = STRONG if n.attr in ("next", "prev") else WEAK
         K = self.K
         return [a[k + off] if 0 <= k + off <= K else marker for k in range(K + 1)]
 
-    def _arith(self, n: Node) -> list[Any]:
+    def _arith(self, n: Node) -> list[Value]:
         kids = self._kids(n)
         op = n.op
-        out: list[Any] = []
+        out: list[Value] = []
         for k in range(self.K + 1):
             vals = [c[k] for c in kids]
             status = _status(vals)
@@ -238,37 +282,39 @@ class Lowering:
             elif op == "div":
                 a, c = (self.materialize(v) for v in vals)
                 if c[0] == 0:
-                    from ..errors import TypeError_
-
                     raise TypeError_("division by zero", n.args[1].span)
                 out.append(lin_scale(a, Fraction(1) / Fraction(c[0])))
-            else:  # min max abs: kept structured for the comparison to split
-                out.append((op, *vals))
+            elif op == "abs":  # min max abs: kept structured for the comparison to split
+                out.append(Abs(vals[0]))
+            else:
+                out.append(MinMax(op, vals[0], vals[1]))
         return out
 
-    def _ite(self, n: Node) -> list[Any]:
+    def _ite(self, n: Node) -> list[Value]:
         cond, a, c = self._kids(n)
-        out: list[Any] = []
+        out: list[Value] = []
         for k in range(self.K + 1):
             status = _status([a[k], c[k]])
-            out.append(status if status is not None else ("ite", cond[k], a[k], c[k]))
+            out.append(status if status is not None else Ite(cond[k], a[k], c[k]))
         return out
 
-    def materialize(self, v: Any) -> Lin:
+    def materialize(self, v: Value) -> Lin:
         """A structured min/max/abs/ite value as a linear form over an `ite` atom."""
-        if not isinstance(v, tuple) or not isinstance(v[0], str):
-            return v
+        kind = type(v)
+        if kind is tuple:
+            return v  # a linear form already
         b = self.b
-        kind = v[0]
-        if kind == "ite":
-            return b.aite(v[1], self.materialize(v[2]), self.materialize(v[3]))
-        if kind == "abs":
-            x = self.materialize(v[1])
+        if kind is Ite:
+            return b.aite(v.cond, self.materialize(v.then), self.materialize(v.otherwise))
+        if kind is Abs:
+            x = self.materialize(v.arg)
             return b.aite(b.cmp(">=", x), x, lin_scale(x, -1))
-        x, y = self.materialize(v[1]), self.materialize(v[2])
-        diff = lin_add(x, y, -1)
-        cond = b.cmp(">=", diff) if kind == "max" else b.cmp("<=", diff)
-        return b.aite(cond, x, y)
+        if kind is MinMax:
+            x, y = self.materialize(v.left), self.materialize(v.right)
+            diff = lin_add(x, y, -1)
+            cond = b.cmp(">=", diff) if v.kind == "max" else b.cmp("<=", diff)
+            return b.aite(cond, x, y)
+        raise InternalError(f"internal: {v!r} is not a term value")
 
     def _cmp(self, n: Node) -> list[Term]:
         a, c = self._kids(n)
@@ -282,7 +328,7 @@ class Lowering:
                 out.append(self.compare(rel, a[k], c[k]))
         return out
 
-    def compare(self, rel: str, x: Any, y: Any) -> Term:
+    def compare(self, rel: str, x: Value, y: Value) -> Term:
         """`x rel y`; an inequality with min/max on one side splits into a conjunction or
         disjunction (max(a, b) <= c is a <= c & b <= c), with no ite."""
         b = self.b
@@ -290,10 +336,10 @@ class Lowering:
             return self.compare({">": "<", ">=": "<="}[rel], y, x)
         if rel in ("<", "<="):
             for side, val in ((0, x), (1, y)):
-                if isinstance(val, tuple) and isinstance(val[0], str) and val[0] in ("min", "max"):
-                    kind, p, q = val
+                if type(val) is MinMax:
+                    p, q = val.left, val.right
                     # x <= max(p,q) is an or; x <= min(p,q) an and; mirrored on the left
-                    conj = (kind == "max") == (side == 0)
+                    conj = (val.kind == "max") == (side == 0)
                     if side == 0:
                         parts = [self.compare(rel, p, y), self.compare(rel, q, y)]
                     else:
@@ -303,7 +349,7 @@ class Lowering:
         return b.cmp({"==": "=", "!=": "!="}.get(rel, rel), diff)
 
 
-def _status(vals: list[Any]) -> str | None:
+def _status(vals: list[Lowered]) -> Strength | None:
     """STRONG if any value is STRONG, else WEAK if any is WEAK, else None."""
     weak = False
     for v in vals:
@@ -314,7 +360,7 @@ def _status(vals: list[Any]) -> str | None:
     return WEAK if weak else None
 
 
-_RULES: dict[str, Callable[[Lowering, Node], list[Any]]] = {
+_RULES: dict[str, Callable[[Lowering, Node], list[Lowered]]] = {
     "bool": Lowering._bool,
     "var": Lowering._var,
     "not": Lowering._not,
