@@ -4,7 +4,8 @@ Given a concrete trace (a value for every variable at every instant 0..K) it com
 of a core formula at every instant by the definitions of docs/language.md: φ U ψ holds at k
 when some i in [k, K] has ψ and φ holds on [k, i); F, G, R, W, M and their past twins are
 expanded through their definitions in terms of U and S; an atom is judged by following every
-path from it down through its shifts. It shares no code with `temporal.lower`.
+path from it down through its shifts. It shares no code with `temporal.lower`. An operator it
+has no rule for is an `InternalError`, never skipped.
 """
 
 from __future__ import annotations
@@ -13,6 +14,7 @@ from collections.abc import Callable
 from fractions import Fraction
 from typing import Any
 
+from ..errors import InternalError
 from ..ir.nodes import Node, walk_postorder
 
 Values = dict[tuple[str, tuple[str, ...]], list[Any]]
@@ -37,9 +39,14 @@ class Evaluator:
         memo = self._truth
         if id(formula) not in memo:
             for n in walk_postorder(formula):
-                if id(n) in memo or n.op not in _FORMULA_RULES:
+                if id(n) in memo:
                     continue
-                memo[id(n)] = _FORMULA_RULES[n.op](self, n)
+                rule = _FORMULA_RULES.get(n.op)
+                if rule is None:
+                    if n.op in TERM_OPS:
+                        continue  # a term: judged by the comparison above it
+                    raise InternalError(f"internal: the certifier has no rule for `{n.op}`")
+                memo[id(n)] = rule(self, n)
         return memo[id(formula)]
 
     # ---- formulas ----
@@ -190,8 +197,12 @@ class Evaluator:
                 fn = _ARITH[op]
                 row = [None if None in vals else fn(*vals)
                        for vals in zip(*(rows[id(a)] for a in t.args))]
+            elif op == "ite" or op in _ARITH or op in _FORMULA_RULES:
+                # an ite, arithmetic over one, or the formulas of an ite's condition: judged
+                # instant by instant
+                row = None
             else:
-                row = None  # an ite (or anything else): no row
+                raise InternalError(f"internal: the certifier has no rule for the term `{op}`")
             rows[id(t)] = row
         return rows[id(root)]
 
@@ -288,8 +299,10 @@ class Evaluator:
         if op == "ite":
             cond = self.truth(t.args[0])[i]
             return out[(id(t.args[1] if cond else t.args[2]), i)]
-        vals = [out[(id(a), i)] for a in t.args]
-        return _ARITH[op](*vals)
+        fn = _ARITH.get(op)
+        if fn is None:
+            raise InternalError(f"internal: the certifier has no rule for the term `{op}`")
+        return fn(*(out[(id(a), i)] for a in t.args))
 
 
 def _exact(x: Any) -> Any:
@@ -316,3 +329,5 @@ _FORMULA_RULES: dict[str, Callable[[Evaluator, Node], list[bool]]] = {
     "H": Evaluator.f_H, "R": Evaluator.f_R, "W": Evaluator.f_W, "M": Evaluator.f_M,
     "T": Evaluator.f_T, "cmp": Evaluator.f_cmp,
 }
+#: the operators of terms (a `var` is a term or, when Boolean, a formula)
+TERM_OPS = frozenset({"num", "member", "var", "shift", "ite"}) | frozenset(_ARITH)

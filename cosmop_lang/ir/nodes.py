@@ -4,8 +4,12 @@ A node is an operator name (`op`), a tuple of child nodes (`args`), an operator-
 (`attr`: a name, a number, a relation), the `span` it came from and, on core nodes, its `type`
 (an `ir.types.Type`, set by the expander; None on surface nodes). The same class serves the
 surface AST (names, calls, quantifiers, chains) and the core IR after expansion (variables,
-numbers, comparisons); `SURFACE_OPS` and `CORE_OPS` list which operators each stage may hold.
-Nodes compare by identity; `Interner` hash-conses core nodes so equal subtrees are shared.
+numbers, comparisons); `SURFACE_OPS` and `CORE_OPS` list which operators each stage may hold
+(the tests check that the expander's, the lowering's and the certifier's rule tables cover
+exactly these).
+Nodes compare by identity; `Interner` hash-conses core nodes so equal subtrees written at one
+place of the source (a definition inlined twice, a quantifier's body unrolled) are shared, while
+equal subtrees written at two places stay two nodes, each with its own span.
 """
 
 from __future__ import annotations
@@ -33,8 +37,14 @@ CORE_OPS = (
     | BOOL_CONNECTIVES
     | ARITH_OPS
 )
-SURFACE_OPS = CORE_OPS | frozenset(
-    {"name", "field", "index", "call", "chain", "forall", "exists", "setref", "setlit"}
+#: what the parser builds: names, calls (definitions and min/max/abs/ite), fields, indices,
+#: quantifiers and relation chains, besides the operators that stay as they are
+SURFACE_OPS = (
+    frozenset({"name", "call", "field", "index", "forall", "exists", "chain",
+               "num", "bool", "last0", "lastf", "shift", "neg", "add", "sub", "mul", "div"})
+    | UNARY_TEMPORAL
+    | BINARY_TEMPORAL
+    | BOOL_CONNECTIVES
 )
 
 
@@ -135,15 +145,18 @@ def walk_postorder(root: Node) -> Iterator[Node]:
 
 
 class Interner:
-    """Hash-consing for core nodes: `make` returns the existing node for an equal (op, attr, args)."""
+    """Hash-consing for core nodes: `make` returns the existing node for an equal (op, attr, args)
+    made from the same source span, so that a node's span is where that occurrence was written
+    (sharing structure across specs is fine, sharing locations is not)."""
 
     def __init__(self) -> None:
         self._table: dict[tuple[Any, ...], Node] = {}
 
     def make(self, op: str, args: tuple[Node, ...] = (), attr: Any = None, span: Span | None = None,
              type: Type | None = None) -> Node:
-        """The node (op, args, attr); its type follows from those, so equal keys have one type."""
-        key = (op, attr, tuple(map(id, args)))
+        """The node (op, args, attr) at `span`; its type follows from (op, args, attr), so equal
+        keys have one type. Spans compare by identity: one per source occurrence."""
+        key = (op, attr, tuple(map(id, args)), span)
         node = self._table.get(key)
         if node is None:
             node = Node(op, args, attr, span, type)

@@ -147,13 +147,14 @@ class Expander:
             raise TypeError_(
                 f"{T.text_of(span)} is the scene entry `{value.path}`, not a number; take one of "
                 f"its fields{self._fields_hint(value)}", span)
-        raise TypeError_(f"{T.text_of(span)} is not a term or formula", span)  # pragma: no cover
+        raise InternalError(f"internal: {T.text_of(span)} expanded to {value!r}, not a term or "
+                            "formula", span)  # pragma: no cover
 
     # ---- the expansion proper ----
     def expand(self, node: Node, env: dict[str, Value]) -> Value:
         handler = _HANDLERS.get(node.op)
         if handler is None:
-            raise NameError_(f"internal: no expansion rule for `{node.op}`", node.span)
+            raise InternalError(f"internal: no expansion rule for `{node.op}`", node.span)
         return handler(self, node, env)
 
     def _name(self, node: Node, env: dict[str, Value]) -> Value:
