@@ -9,7 +9,6 @@ from __future__ import annotations
 
 from ..errors import TypeError_
 from ..ir.types import BOOL, Type
-from ..ir.types import join_numeric as join_numeric
 from ..source import Span
 
 

@@ -20,7 +20,7 @@ from ..checks.symbols import SymbolTable, VarInfo, resolve_set, suggest
 from ..errors import InputError, InternalError, NameError_, TypeError_
 from ..ir import program as P
 from ..ir.nodes import BINARY_TEMPORAL, UNARY_TEMPORAL, Interner, Node, walk_postorder
-from ..ir.types import BOOL, INT, REAL, Type, enum_type
+from ..ir.types import BOOL, INT, REAL, Type, enum_type, join_numeric
 from ..scene.model import Scene
 from ..source import Span
 from ..syntax.foreign import foreign_word_hint
@@ -288,14 +288,14 @@ class Expander:
             T.expect_numeric(tb, node.args[2].span, "in a branch of `ite`")
             if cond.op == "bool":
                 return a if cond.attr else b
-            return self.mk("ite", (cond, a, b), None, node.span, T.join_numeric(ta, tb))
+            return self.mk("ite", (cond, a, b), None, node.span, join_numeric(ta, tb))
         args = tuple(self.core(a, env) for a in node.args)
         for a, src in zip(args, node.args):
             T.expect_numeric(self.type_of(a), src.span, f"as an argument of `{name}`")
         if all(a.op == "num" for a in args):
             vals = [a.attr for a in args]
             return self.num({"min": min, "max": max, "abs": lambda v: abs(v)}[name](*vals), node.span)
-        typ = self.type_of(args[0]) if name == "abs" else T.join_numeric(*map(self.type_of, args))
+        typ = self.type_of(args[0]) if name == "abs" else join_numeric(*map(self.type_of, args))
         return self.mk(name, args, None, node.span, typ)
 
     def _field(self, node: Node, env: dict[str, Value]) -> Value:
@@ -513,7 +513,7 @@ class Expander:
         if a.op == "num" and b.op == "num":
             value = {"add": a.attr + b.attr, "sub": a.attr - b.attr, "mul": a.attr * b.attr}[op]
             return self.num(value, node.span)
-        return self.mk(op, args, None, node.span, T.join_numeric(self.type_of(a), self.type_of(b)))
+        return self.mk(op, args, None, node.span, join_numeric(self.type_of(a), self.type_of(b)))
 
     def _chain(self, node: Node, env: dict[str, Value]) -> Node:
         ops: tuple[str, ...] = node.attr

@@ -15,14 +15,12 @@ import enum
 from collections.abc import Callable
 from dataclasses import dataclass
 from fractions import Fraction
-from typing import Union
 
 from ..checks.symbols import SymbolTable
 from ..errors import InternalError, ResourceError, TypeError_
 from ..ir.nodes import Node, walk_postorder
 from ..ir.types import BOOL, Type
 from ..smt.terms import Lin, Term, TermBuilder, lin_add, lin_atom, lin_const, lin_scale
-
 
 
 class Strength(enum.Enum):
@@ -65,9 +63,9 @@ class Ite:
 
 
 #: a term's value at one instant (a formula's value is a `Term`)
-Value = Union[Lin, MinMax, Abs, Ite, Strength]
+Value = Lin | MinMax | Abs | Ite | Strength
 #: what `Lowering.at` gives per instant: a Boolean `Term` for a formula, a `Value` for a term
-Lowered = Union[Term, Value]
+Lowered = Term | Value
 
 _SHIFT_OFFSET = {"next": 1, "prev": -1, "wnext": 1, "wprev": -1}
 
