@@ -22,6 +22,7 @@ class Type:
 
     kind: str
     enum_name: str | None
+    _hash: int
 
     def __init__(self, kind: str, enum_name: str | None = None) -> None:
         if kind not in _KINDS or (kind == "enum") != (enum_name is not None):

@@ -15,6 +15,7 @@ import enum
 from collections.abc import Callable
 from dataclasses import dataclass
 from fractions import Fraction
+from typing import Any
 
 from ..checks.symbols import SymbolTable
 from ..errors import InternalError, ResourceError, TypeError_
@@ -65,7 +66,8 @@ class Ite:
 #: a term's value at one instant (a formula's value is a `Term`)
 Value = Lin | MinMax | Abs | Ite | Strength
 #: what `Lowering.at` gives per instant: a Boolean `Term` for a formula, a `Value` for a term
-Lowered = Term | Value
+#: (one memo holds both, and each rule knows which its children are: typed loosely on purpose)
+Lowered = Any
 
 _SHIFT_OFFSET = {"next": 1, "prev": -1, "wnext": 1, "wprev": -1}
 
@@ -151,6 +153,8 @@ class Lowering:
     def _var(self, n: Node) -> list[Lowered]:
         name, index = n.attr
         t = n.type
+        if t is None:
+            raise InternalError(f"internal: the variable {name} has no type")
         if t == BOOL:
             return [self.b.bvar(symbol_name(name, index, k)) for k in range(self.K + 1)]
         sort = t.sort
@@ -298,16 +302,15 @@ class Lowering:
 
     def materialize(self, v: Value) -> Lin:
         """A structured min/max/abs/ite value as a linear form over an `ite` atom."""
-        kind = type(v)
-        if kind is tuple:
+        if isinstance(v, tuple):
             return v  # a linear form already
         b = self.b
-        if kind is Ite:
+        if isinstance(v, Ite):
             return b.aite(v.cond, self.materialize(v.then), self.materialize(v.otherwise))
-        if kind is Abs:
+        if isinstance(v, Abs):
             x = self.materialize(v.arg)
             return b.aite(b.cmp(">=", x), x, lin_scale(x, -1))
-        if kind is MinMax:
+        if isinstance(v, MinMax):
             x, y = self.materialize(v.left), self.materialize(v.right)
             diff = lin_add(x, y, -1)
             cond = b.cmp(">=", diff) if v.kind == "max" else b.cmp("<=", diff)
@@ -334,7 +337,7 @@ class Lowering:
             return self.compare({">": "<", ">=": "<="}[rel], y, x)
         if rel in ("<", "<="):
             for side, val in ((0, x), (1, y)):
-                if type(val) is MinMax:
+                if isinstance(val, MinMax):
                     p, q = val.left, val.right
                     # x <= max(p,q) is an or; x <= min(p,q) an and; mirrored on the left
                     conj = (val.kind == "max") == (side == 0)
