@@ -12,10 +12,6 @@ from ..ir.types import BOOL, Type
 from ..source import Span
 
 
-def describe(t: Type) -> str:
-    return t.describe()
-
-
 def text_of(span: Span | None) -> str:
     if span is None:
         return "this"
