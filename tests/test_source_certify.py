@@ -131,8 +131,8 @@ def test_the_source_certifier_agrees_with_the_evaluator_of_the_expanded_program(
     evaluator = Evaluator(values, bound, enum_index)
     expected = all(evaluator.truth(c.formula)[k] for c in program.constraints
                    for k in ([0] if c.instants == "initial" else range(bound)))
-    named = {key: [program.table.enums[program.table.vars[key[0]].type[5:]].members[v]
-                   for v in row] if program.table.vars[key[0]].type.startswith("enum:") else row
+    named = {key: [program.table.enums[program.table.vars[key[0]].type.enum_name].members[v]
+                   for v in row] if program.table.vars[key[0]].type.is_enum else row
              for key, row in values.items()}
     try:
         certify_source(program.modules, None, {}, named, bound)
