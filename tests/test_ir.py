@@ -71,7 +71,7 @@ def test_every_core_node_carries_its_type() -> None:
 
 
 def test_the_lowering_ignores_the_old_types_argument() -> None:
-    # compiler.py and search.py still pass `program.types` (now None); the nodes carry the types
+    # pipeline/encoding.py still passes `program.types` (now None); the nodes carry the types
     program = load_program("var c: int\nspec c > 0\n")
     assert program.types is None
     term = Lowering(program.table, program.types, 1).at(program.constraints[0].formula)[0]
