@@ -122,7 +122,7 @@ def test_a_bound_too_short_for_the_rooms_goal_is_unsat_by_the_boxes(tmp_path) ->
     from cosmop_lang.examples import write_rooms
     from cosmop_lang.scene.load import load_scene
 
-    task, scene = write_rooms(9, 32.0, tmp_path)
+    task, scene = write_rooms(9, 32.0, tmp_path)[:2]
     program = load_program(task, load_scene(scene))
     # the smallest K is 4n - 3 = 9 for 3 x 3 rooms; at K = 8 no box of instant 8 meets the goal
     # room, so the problem is unsat with the goal and the boxes alone
