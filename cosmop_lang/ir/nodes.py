@@ -147,7 +147,10 @@ def walk_postorder(root: Node) -> Iterator[Node]:
 class Interner:
     """Hash-consing for core nodes: `make` returns the existing node for an equal (op, attr, args)
     made from the same source span, so that a node's span is where that occurrence was written
-    (sharing structure across specs is fine, sharing locations is not)."""
+    (sharing structure across specs is fine, sharing locations is not). Number leaves are the
+    exception: one node per value, whatever its span, since no message or core piece shows a
+    core number's location (errors about numbers are raised before the node is made), and one
+    per occurrence cost the 81-room compile 3% more."""
 
     def __init__(self) -> None:
         self._table: dict[tuple[Any, ...], Node] = {}
@@ -156,7 +159,7 @@ class Interner:
              type: Type | None = None) -> Node:
         """The node (op, args, attr) at `span`; its type follows from (op, args, attr), so equal
         keys have one type. Spans compare by identity: one per source occurrence."""
-        key = (op, attr, tuple(map(id, args)), span)
+        key = (op, attr, tuple(map(id, args)), None if op == "num" else span)
         node = self._table.get(key)
         if node is None:
             node = Node(op, args, attr, span, type)
