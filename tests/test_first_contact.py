@@ -25,7 +25,7 @@ def test_example_twice_is_fine_and_leaves_the_files_as_they_were(tmp_path: Path)
     first = run_cli("example", "cleanup", "-o", out)
     again = run_cli("example", "cleanup", "-o", out)
     assert first.exit_code == again.exit_code == 0
-    assert again.stdout == f"{out / 'task.cltl'}\n{out / 'scene.toml'}\n"
+    assert again.stdout == f"{out / 'task.cltl'}\n{out / 'scene.toml'}\n{out / 'cosmop.toml'}\n"
     assert (out / "task.cltl").read_bytes() == (CLEANUP / "task.cltl").read_bytes()
 
 

@@ -460,7 +460,7 @@ def run_bench(tables: list[str], backends: list[str], runs: int, out_dir: Path,
             key = (rooms, size_m, K)
             if key not in scenes:
                 folder = tmp_path / f"r{rooms}-s{size_m:g}-K{K}"
-                task, scene = write_rooms(rooms, size_m, folder, K)
+                task, scene = write_rooms(rooms, size_m, folder, K)[:2]
                 scenes[key] = (task, scene)
             return scenes[key]
 
