@@ -542,7 +542,9 @@ def run(
     plan: Path | None = typer.Option(None, "--plan", help="run this plan instead of solving"),
     humans: int = typer.Option(0, "--humans", min=0, help="people walking around (generated)"),
     seed: int = typer.Option(0, "--seed", help="seed of the people and their moves"),
-    log: Path | None = typer.Option(None, "--log", help="write the cycle-by-cycle log (JSON)"),
+    log: Path | None = typer.Option(
+        None, "--log", help="write the cycle-by-cycle log: .json, or .mcap (for Foxglove)"
+    ),
     plot: Path | None = typer.Option(None, "--plot", help="draw the run (.png or .svg)"),
     animate: Path | None = typer.Option(None, "--animate", help="write a GIF of the run"),
     limit: list[str] | None = typer.Option(None, "--limit", help="robot limit NAME=VALUE"),
@@ -552,6 +554,16 @@ def run(
     timeout: float | None = TimeoutOpt,
     const: list[str] | None = ConstOpt,
     no_replan: bool = typer.Option(False, "--no-replan", help="stop at the first failed step"),
+    people: str = typer.Option(
+        "reactive", "--people", help="reactive (social force) or careless (ignore the robot)"
+    ),
+    max_time: float | None = typer.Option(
+        None, "--max-time", help="end the run after this many seconds [default: 20 x the "
+        "plan's nominal duration, at least 120]"
+    ),
+    plan_latency: float = typer.Option(
+        0.0, "--plan-latency", help="seconds the world moves on while each replan is made"
+    ),
 ) -> None:
     """Solve (or load) a plan and execute it with the local controllers among people.
     Exit 0 completed safely, 1 no plan, 2 bad input, 3 unknown, 5 incomplete or unsafe."""
@@ -577,7 +589,8 @@ def run(
             loaded.source, scene_obj, plan_path=plan, consts=consts, bound=k,  # type: ignore[arg-type]
             backend=backend, timeout=timeout, humans=humans, seed=seed,
             limits=parse_limit_args(limit or []), log_path=log, plot_path=plot,
-            animate_path=animate, replan=not no_replan, declared=dict(program.constants))
+            animate_path=animate, replan=not no_replan, declared=dict(program.constants),
+            crowd=people, max_time=max_time, plan_latency=plan_latency)
         print(summary)
         return code
 

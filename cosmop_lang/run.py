@@ -20,8 +20,10 @@ from .ir.constraints import Program
 from .passes.load import load_program, resolve_bound
 from .pipeline.request import SolveRequest
 from .pipeline.solve import solve
+from .runtime.supervisor import NoPlan
 from .scene.model import Obstacle, Robot, Scene
 from .source import Source
+from .wording import counted
 
 #: the library constants the runtime plans with when the user gives none. The paper's 0 lets
 #: plans touch walls and objects, where passive safety lets the robot not move at all. 100 mm
@@ -34,6 +36,9 @@ RUN_CONSTS = {"clearance": Fraction(100)}
 
 #: people slower than this (mm/s) are standing, and the replanner takes them for obstacles
 STANDING_SPEED = 100.0
+#: a person standing this long (s) within 300 mm of one spot is parked: if no plan avoids them,
+#: there is none (the supervisor's `still_for`)
+PARKED_TIME = 15.0
 #: how far the replanner may move the start state off the robot's measured pose, so that the
 #: library's Go To can leave it (mm; the supervisor accepts a step's start within 50 mm)
 START_SNAP = 50
@@ -71,6 +76,7 @@ class CompilerReplanner:
         self.timeout = timeout
         self.log: list[dict[str, Any]] = []
         self._clearance: Fraction | None = None
+        self._tried: set[tuple[Any, ...]] = set()  # the plans tried so far (`plan_signature`)
 
     # -- the scene as the robot sees it -------------------------------------------------------
     def scene_now(self, state: dict[str, Any], update: dict[str, Any],
@@ -117,7 +123,11 @@ class CompilerReplanner:
         return None
 
     # -- replanning ----------------------------------------------------------------------------
-    def __call__(self, state: dict[str, Any], update: dict[str, Any]) -> list[dict[str, Any]] | None:
+    def __call__(self, state: dict[str, Any], update: dict[str, Any]
+                 ) -> list[dict[str, Any]] | NoPlan | None:
+        """New steps from the robot's state; `NoPlan` when a step was blocked and the `parked`
+        people leave no plan, or when, with parked people about, the solver comes back with a
+        plan already tried (it would fail the same way)."""
         low = max(0, len(state.get("remaining", [])) - 2)
         high = max(low, self.bound) + 8
         try:
@@ -125,6 +135,7 @@ class CompilerReplanner:
         except CosmopError as e:
             self.log.append({"status": "error", "message": e.message})
             return None
+        self._tried.add(plan_signature(state.get("remaining", [])))
         for tier, people in self.obstacle_tiers(state, update, margin):
             entry: dict[str, Any] = {"obstacles": tier, "people": [p.get("name") for p in people]}
             self.log.append(entry)
@@ -145,6 +156,8 @@ class CompilerReplanner:
             entry.update(status=outcome.status, bound=outcome.bound)
             if outcome.status == "unknown":
                 return None  # a timeout: trying smaller problems would only take longer
+            if outcome.plan is None and blocked(update) and parked(people):
+                return NoPlan(no_plan_avoids(parked(people), update))
             if outcome.plan is not None:
                 steps = [dict(s) for s in outcome.plan]
                 if start.how == "back":
@@ -154,6 +167,12 @@ class CompilerReplanner:
                 first = state.get("step", 1)
                 for k, s in enumerate(steps):
                     s["step"] = first + k
+                signature = plan_signature(steps)
+                stuck = parked(update.get("blocking", []))
+                if signature in self._tried and stuck:
+                    entry["status"] = "already tried"
+                    return NoPlan(no_plan_avoids(stuck, update))
+                self._tried.add(signature)
                 return steps
         return None
 
@@ -167,13 +186,72 @@ class CompilerReplanner:
     def obstacle_tiers(self, state: dict[str, Any], update: dict[str, Any], margin: Fraction
                        ) -> list[tuple[str, list[dict[str, Any]]]]:
         """(name, people taken as obstacles) in the order they are tried, without repeats."""
-        x, y, _ = state["pose"]
-        reach = float(self.scene.agent.l / 2 + margin)
+        import numpy as np
+
+        from .runtime.geometry import square_discs_distance
+
+        x, y, heading = state["pose"]
+        half = float(self.scene.agent.l) / 2
+
+        def on_robot(p: dict[str, Any]) -> bool:  # the exact footprint: touching or overlapping
+            d = square_discs_distance(x, y, math.radians(heading), half,
+                                      np.array([[p["x"], p["y"]]]), np.array([p["radius"]]))
+            return bool(d[0] <= 0)
+
         standing = [p for p in update.get("blocking", [])
-                    if p.get("speed", 0.0) < STANDING_SPEED
-                    and not (abs(p["x"] - x) < p["radius"] + reach
-                             and abs(p["y"] - y) < p["radius"] + reach)]
+                    if p.get("speed", 0.0) < STANDING_SPEED and not on_robot(p)]
         return [("standing people", standing), ("none", [])] if standing else [("none", [])]
+
+
+def run_marks(result: Any) -> dict[str, list[tuple[float, float, float]]]:
+    """Where the robot was at each contact, violation and replan of a `RunResult` (for the
+    run's picture)."""
+    import bisect
+
+    times = [c.t for c in result.log]
+
+    def at(t: float) -> tuple[float, float, float]:
+        return result.log[max(0, bisect.bisect_right(times, t) - 1)].pose
+
+    if not times:
+        return {}
+    return {"contact": [at(c.start) for c in result.contacts],
+            "violation": [at(v.time) for v in result.violations],
+            "replan": [tuple(r.pose) for r in result.replans]}
+
+
+def plan_signature(steps: list[dict[str, Any]]) -> tuple[Any, ...]:
+    """What makes two plans the same plan: their primitives, arguments and poses (to the mm)."""
+    def pose(s: dict[str, Any]) -> tuple[int, ...]:
+        return tuple(round(float(Fraction(v) if isinstance(v, str) else v)) for v in s["pose"])
+
+    return tuple((s.get("primitive"), tuple(s.get("args", ())), pose(s)) for s in steps
+                 if "pose" in s)
+
+
+def parked(people: list[dict[str, Any]]) -> list[dict[str, Any]]:
+    """The people who stand still for good, as far as the robot can tell: slower than
+    `STANDING_SPEED` now and within 300 mm of one spot for `PARKED_TIME` (a person who only
+    lingers, or is jostled in a crowd, walks on: the robot may wait and try again)."""
+    return [p for p in people if p.get("speed", 0.0) < STANDING_SPEED
+            and p.get("still_for", math.inf) >= PARKED_TIME]
+
+
+def blocked(update: dict[str, Any]) -> bool:
+    """Whether the step failed because a person stood on its waypoint (not a timeout, where the
+    people the robot waited for may just have been slow at that moment)."""
+    return str(update.get("reason", "")).startswith("blocked")
+
+
+def no_plan_avoids(people: list[dict[str, Any]], update: dict[str, Any]) -> str:
+    """"no plan avoids the person at (x, y)": the blocking person nearest the failed step's
+    waypoint (standing people first), or a plain sentence when nobody blocks."""
+    if not people:
+        return "the replanner found only a plan already tried"
+    goal = update.get("failed_step", {}).get("pose", [0.0, 0.0])
+    standing = [p for p in people if p.get("speed", 0.0) < STANDING_SPEED] or people
+    p = min(standing, key=lambda p: math.hypot(p["x"] - goal[0], p["y"] - goal[1]))
+    return f"no plan avoids the person at ({p['x']:.0f}, {p['y']:.0f})"
 
 
 def person_obstacle(name: str, person: dict[str, Any]) -> Obstacle:
@@ -250,15 +328,29 @@ def run_command(spec: Source, scene: Scene, *, plan_path: Path | None, consts: d
                 bound: int | None, backend: str | None, timeout: float | None, humans: int,
                 seed: int, limits: dict[str, str], log_path: Path | None,
                 plot_path: Path | None, animate_path: Path | None, replan: bool = True,
-                declared: dict[str, Fraction | None] | None = None) -> tuple[int, str]:
+                declared: dict[str, Fraction | None] | None = None, crowd: str = "reactive",
+                max_time: float | None = None, plan_latency: float = 0.0) -> tuple[int, str]:
     """The whole `run`: returns (exit code, summary text).
 
     `declared` holds the constants as the user's spec and `--const`s set them (before the
     run's own `RUN_CONSTS`): a plan file solved with less clearance than the run plans with is
-    solved again, at its bound, with the run's (and the summary says so)."""
+    solved again, at its bound, with the run's (and the summary says so). `crowd`, `max_time`
+    and `plan_latency` go to `run_plan`."""
     from . import exitcodes
     from .runtime import load_plan, run_plan
+    from .runtime.logfile import check_log_path, write_log
 
+    if log_path is not None:
+        check_log_path(log_path)  # before solving and running: both may take minutes
+    from .errors import UsageError
+    from .runtime.people import CROWDS
+
+    if max_time is not None and not (math.isfinite(max_time) and max_time > 0):
+        raise UsageError(f"--max-time must be a positive number of seconds, not {max_time:g}")
+    if not (math.isfinite(plan_latency) and plan_latency >= 0):
+        raise UsageError(f"--plan-latency must be >= 0 seconds, not {plan_latency:g}")
+    if crowd not in CROWDS:
+        raise UsageError(f"--people must be one of {', '.join(CROWDS)}, not {crowd!r}")
     program: Program = load_program(spec, scene, consts)
     initial = None
     notes: list[str] = []
@@ -283,11 +375,9 @@ def run_command(spec: Source, scene: Scene, *, plan_path: Path | None, consts: d
         steps = list(outcome.plan)
     replanner = CompilerReplanner(spec, scene, consts, K, backend, timeout) if replan else None
     result = run_plan(scene, steps, humans=humans, seed=seed, limits=limits, replan=replanner,
-                      initial=initial)
+                      initial=initial, crowd=crowd, max_time=max_time, plan_latency=plan_latency)
     if log_path is not None:
-        from .safe_write import write_atomic
-
-        write_atomic(log_path, result.to_json(indent=1) + "\n")
+        write_log(log_path, scene, result)
     if plot_path is not None:
         from .report.plot import plot_run
 
@@ -296,15 +386,21 @@ def run_command(spec: Source, scene: Scene, *, plan_path: Path | None, consts: d
         for cycle in result.log:
             for i, pos in enumerate(cycle.people):
                 tracks.setdefault(names[i] if i < len(names) else f"h{i}", []).append(pos)
-        plot_run(scene, [c.pose for c in result.log], tracks, plot_path)
+        plot_run(scene, [c.pose for c in result.log], tracks, plot_path, run_marks(result))
     if animate_path is not None:
         from .runtime import animate_run
 
         animate_run(scene, result, animate_path)
     lines = notes + [result.summary()]
-    standing = standing_distance_line(result.min_distance, result.min_distance_moving)
-    if standing:
-        lines.append(standing)
+    lines.append(f"least distance to any obstacle while the robot moved: "
+                 f"{result.min_distance_moving:.1f} mm")
+    if result.contacts:
+        lines.append(f"people walked into the stopped robot {counted(len(result.contacts), 'time')} "
+                     f"({result.contact_time:.1f} s in all): allowed by passive safety")
+    else:
+        standing = standing_distance_line(result.min_distance, result.min_distance_moving)
+        if standing:
+            lines.append(standing)
     for v in result.violations[:10]:
         lines.append(f"safety violation: {v}")
     if result.message:

@@ -130,3 +130,26 @@ def test_malformed_plans_are_plan_errors(tmp_path, step, message):
 def test_only_png_and_svg_are_written(tmp_path):
     with pytest.raises(UsageError, match="picture format"):
         plot_scene(cleanup_scene(), tmp_path / "scene.pdf")
+
+
+def test_a_run_plot_marks_events_and_fades_tracks(tmp_path):
+    poses = [(-2000, 0, 0), (-1990, -100, 270), (-2000, -500, 0)]
+    tracks = {"h1": [(0, 0), (100, 50), (200, 100), (300, 100)]}
+    marks = {"contact": [(-1990, -100)], "violation": [], "replan": [(-2000, -500), (0, 0)]}
+    svg = plot_run(cleanup_scene(), poses, tracks, tmp_path / "run.svg", marks)
+    ids = svg_ids(svg)
+    assert {"mark-contact", "mark-replan", "track-h1"} <= set(ids)
+    assert "mark-violation" not in ids  # nothing to mark
+    text = svg.read_text()
+    # the track's three segments go from faint to solid (opacity 1 is left out of the SVG)
+    track = text[text.index('id="track-h1"'):text.index('id="track-h1-end"')]
+    opacities = [float(x) for x in re.findall(r"stroke-opacity: ([0-9.]+)", track)]
+    assert opacities == [pytest.approx(0.08 + 0.92 / 3, abs=1e-5),
+                         pytest.approx(0.08 + 0.92 * 2 / 3, abs=1e-5)]
+
+
+def test_a_long_track_fades_without_an_opacity_above_one(tmp_path):
+    # 0.08 + 0.92 * n / n rounds to 1.0000000000000002 for some n: matplotlib refuses that
+    track = [(100.0 * i, 0.0) for i in range(6)]  # 5 segments: n = 5 is such an n
+    out = plot_run(cleanup_scene(), [(-2000, 0, 0)], {"h1": track}, tmp_path / "run.png")
+    assert out.read_bytes()[:8] == PNG_MAGIC

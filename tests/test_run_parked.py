@@ -21,6 +21,7 @@ from conftest import run_cli
 from cosmop_lang.compiler import load_program, solve
 from cosmop_lang.model.planfile import plan_document
 from cosmop_lang.run import RUN_CONSTS, CompilerReplanner, goto_can_leave, person_obstacle
+from cosmop_lang.runtime import NoPlan
 from cosmop_lang.scene.load import dumps_scene, load_scene
 from cosmop_lang.scene.model import MovingObstacle
 from cosmop_lang.source import Source
@@ -138,3 +139,51 @@ def test_a_person_becomes_the_square_around_their_disc():
     # grown by the distance the controller keeps from people (the supervisor reports it)
     o = person_obstacle("p", {"x": 100.4, "y": -50.0, "radius": 250.0, "keep": 115.0})
     assert (o.p1, o.p2) == ((-265, -415), (466, 315))
+
+
+def test_a_person_standing_on_the_waypoint_by_the_only_door_means_no_plan():
+    """Standing on the failed step's waypoint, where every plan has to go: the replanner says
+    so at once instead of retrying (`NoPlan`, the run stops with the reason)."""
+    spec = Source.from_file(EXAMPLE / "task.cltl")
+    scene = load_scene(EXAMPLE / "scene.toml")
+    state = {"pose": [-1094.8, -1000.0, 68.4], "step": 10, "start_pose": [1710.0, -1000.0, 0.0],
+             "objects": {"b1": {"x": -500.0, "y": -1290.0, "carried": False},
+                         "b2": {"x": -1094.8, "y": -1000.0, "carried": True}},
+             "remaining": [{}] * 15}
+    standing = {"name": "person6", "x": -800.0, "y": -300.0, "radius": 250.0, "speed": 0.0,
+                "on_waypoint": True}
+    replanner = CompilerReplanner(spec, scene, dict(RUN_CONSTS), 14, None, None)
+    answer = replanner(state, {"reason": "blocked: person6 stands on the waypoint",
+                               "failed_step": {"pose": [-1000.0, -500.0, 90.0]},
+                               "blocking": [standing]})
+    assert answer == NoPlan("no plan avoids the person at (-800, -300)")
+
+
+def test_a_plan_already_tried_is_no_plan():
+    spec = Source.from_file(EXAMPLE / "task.cltl")
+    scene = load_scene(EXAMPLE / "scene.toml")
+    state = {"pose": [-2000.0, 0.0, 0.0], "step": 1, "remaining": [{}] * 20,
+             "objects": {"b1": {"x": 1900.0, "y": -1000.0, "carried": False},
+                         "b2": {"x": 2000.0, "y": -1000.0, "carried": False}}}
+    # standing far from every way the task takes: an obstacle, but not in the way
+    bystander = {"name": "p", "x": 2000.0, "y": 2000.0, "radius": 250.0, "speed": 0.0}
+    update = {"reason": "timeout: not there after 90 s", "blocking": [bystander],
+              "failed_step": {"pose": [-1000.0, -500.0, 0.0]}}
+    replanner = CompilerReplanner(spec, scene, dict(RUN_CONSTS), 24, None, None)
+    steps = replanner(state, update)
+    assert isinstance(steps, list) and steps
+    # the same step failed again, the robot where it was: the solver's answer is the same
+    again = replanner(state, update)
+    assert again == NoPlan("no plan avoids the person at (2000, 2000)")
+    assert replanner.log[-1]["status"] == "already tried"
+
+
+def test_a_person_51_mm_from_the_footprint_is_not_on_the_robot():
+    spec = Source.from_file(EXAMPLE / "task.cltl")
+    scene = load_scene(EXAMPLE / "scene.toml")
+    replanner = CompilerReplanner(spec, scene, dict(RUN_CONSTS), 24, None, None)
+    state = {"pose": [-2000.0, 0.0, 0.0], "objects": {}, "step": 1}
+    near = {"name": "n", "x": -2000.0 + 200 + 51 + 250, "y": 0.0, "radius": 250.0, "speed": 0.0}
+    touching = dict(near, name="t", x=-2000.0 + 200 + 250)
+    tiers = replanner.obstacle_tiers(state, {"blocking": [near, touching]}, Fraction(100))
+    assert tiers == [("standing people", [near]), ("none", [])]

@@ -114,3 +114,42 @@ def test_people_crossing_the_doorway_during_a_push(seed):
     assert result.completed, result.message
     assert result.violations == []
     assert result.min_distance_moving > 0
+
+
+def reactive_world(people, seed: int = 0) -> World:
+    return World(SCENE, RobotLimits(), people, np.random.Generator(np.random.PCG64(seed)),
+                 door_margin=200.0, pose=(-2000.0, 0.0, 0.0), objects={})
+
+
+def test_reactive_people_walk_through_doors_and_never_into_walls_or_past_their_speed():
+    people = [PersonSpec(f"s{i}", x, y, speed=700.0, behaviour="social")
+              for i, (x, y) in enumerate([(1000.0, -1500.0), (1000.0, 1500.0)])]
+    world = reactive_world(people)
+    walls = world.people_rects()
+    visited: list[set] = [set(), set()]
+    last = world.crowd.pos.copy()
+    for _ in range(2400):  # 120 s, the robot standing still
+        world.crowd.step(0.05, world.t, (-2000.0, 0.0), 0.0, walls, 200.0)
+        world.t += 0.05
+        pos = world.crowd.pos
+        assert np.all(np.hypot(*(pos - last).T) <= 700.0 * 0.05 + 1e-9)
+        assert np.all(points_rects_distance(pos, walls).min(axis=1) >= 250.0 - 1e-6)
+        last = pos.copy()
+        for i, (x, y) in enumerate(pos.tolist()):
+            visited[i].add("left" if x < -1500 else "upper" if y > 0 else "lower")
+    # each goes through a door (d1, d2 or d3) into another room at some point
+    assert all(len(v) > 1 for v in visited), visited
+
+
+def test_reactive_people_step_around_each_other():
+    # two people walking head on along y = -1500 swerve instead of walking through each other
+    a = PersonSpec("a", -1000.0, -1500.0, speed=800.0, behaviour="social")
+    b = PersonSpec("b", 2000.0, -1500.0, speed=800.0, behaviour="social")
+    world = reactive_world([a, b])
+    world.crowd.social.goal[:] = [(2000.0, -1500.0), (-1000.0, -1500.0)]
+    gap = math.inf
+    for _ in range(100):
+        world.crowd.step(0.05, world.t, (-2000.0, 0.0), 0.0, world.people_rects(), 200.0)
+        world.t += 0.05
+        gap = min(gap, math.dist(*world.crowd.pos.tolist()) - 500.0)
+    assert gap > 0

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+from pathlib import Path
 
 import pytest
 
@@ -244,3 +245,43 @@ def test_a_whole_number_past_float_range_is_a_plan_error(tmp_path, digits):
     with pytest.raises(PlanError) as e:
         load_plan(path, SCENE)
     assert "too large" in e.value.message or "too long" in e.value.message
+
+
+def one_goto(x: float, y: float) -> dict:
+    doc = plan_document()
+    doc["plan"] = [dict(doc["plan"][0], pose=[x, y, 0])]
+    return doc
+
+
+def test_a_waypoint_inside_a_wall_is_a_plan_error_naming_the_step_and_the_wall(tmp_path):
+    e = error_for(tmp_path, one_goto(-1550, -1000))
+    assert e.message == (
+        "step 1 (GoTo): field 'pose': the robot at (-1550, -1000) overlaps the obstacle o1"
+    )
+    assert e.path.endswith("plan.json")
+
+
+def test_a_leg_through_a_wall_is_a_plan_error(tmp_path):
+    # from the start (-2000, 0) to the lower right room: both ends clear, the leg through o1
+    e = error_for(tmp_path, one_goto(-1000, -1000))
+    assert e.message == (
+        "step 1 (GoTo): the straight leg from (-2000, 0) to (-1000, -1000) passes through the "
+        "obstacle o1"
+    )
+
+
+def test_touching_a_wall_is_allowed(tmp_path):
+    # the square's side on o1 (x = -1500) and on o2 (y = 0): a plan made with clearance 0
+    plan = load_plan(write(tmp_path, one_goto(-1700, -200)), SCENE)
+    assert plan.steps[0].pose[:2] == (-1700.0, -200.0)
+
+
+def test_a_malformed_plan_through_a_wall_exits_2(tmp_path):
+    from conftest import run_cli
+
+    path = write(tmp_path, one_goto(-1550, -1000))
+    ex = Path(__file__).resolve().parent.parent / "examples" / "cleanup"
+    result = run_cli("run", ex / "task.cltl", "--scene", ex / "scene.toml",
+                     "--plan", path)
+    assert result.exit_code == 2, result.stderr
+    assert "overlaps the obstacle o1" in result.stderr

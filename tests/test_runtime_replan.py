@@ -4,6 +4,9 @@ from __future__ import annotations
 
 import math
 
+import pytest
+
+from cosmop_lang.runtime import NoPlan
 from cosmop_lang.runtime.api import retry_replanner, run_plan
 from cosmop_lang.runtime.demo import clean_up_scene, steps_from_actions
 from cosmop_lang.runtime.people import PersonSpec
@@ -106,3 +109,30 @@ def test_replanning_stops_after_max_replans():
     assert not result.completed
     assert len(result.replans) == 10
     assert "no replans left" in result.message
+
+
+def test_the_world_moves_on_during_a_fixed_planning_latency():
+    calls: list = []
+    walker = PersonSpec("walker", 1500.0, 1500.0, speed=600.0, behaviour="social")
+    runs = [
+        run_plan(SCENE, STEPS, people=[parked_on_w(), walker], replan=detour_replanner(calls),
+                 plan_latency=2.0)
+        for _ in range(2)
+    ]
+    assert runs[0].to_json() == runs[1].to_json()  # deterministic
+    result = runs[0]
+    assert result.completed, result.message
+    rp = result.replans[0]
+    after = next(s for s in result.steps if s.start >= rp.time)
+    assert after.start == pytest.approx(rp.time + 2.0)
+    # 20 cycles of the robot braking while the walker walks on
+    waited = [c for c in result.log if rp.time - 1e-9 <= c.t < rp.time + 2.0 - 1e-9]
+    assert len(waited) == 20 and all(c.braking for c in waited)
+    assert waited[0].people[1] != waited[-1].people[1]
+
+
+def test_a_replanner_saying_there_is_no_plan_ends_the_run_at_once():
+    result = run_plan(SCENE, STEPS, people=[parked_on_w()],
+                      replan=lambda s, u: NoPlan("no plan avoids the person at (0, -500)"))
+    assert not result.completed and len(result.replans) == 1
+    assert result.message.endswith("; no plan avoids the person at (0, -500)")

@@ -3,7 +3,8 @@
 Every drawn thing carries an SVG id so tests and tools can find it: `workspace`, `wall-NAME`
 (every obstacle), `door-NAME`, `object-NAME-start`, `object-NAME-goal`, `robot-start`,
 `moving-NAME`, and for plans `path`, `primitive-NAME` (the markers of one primitive) and
-`step-K` (the label of step K); for runs `run-path` and `track-NAME`.
+`step-K` (the label of step K); for runs `run-path`, `track-NAME` and `mark-KIND` (contacts,
+violations, replans).
 """
 
 from __future__ import annotations
@@ -80,13 +81,27 @@ def plot_plan(scene: Scene, plan: Sequence[Mapping[str, Any]], out_path: str | P
     return _save(fig, out)
 
 
+#: how each kind of run event is marked: (marker, colour, label)
+RUN_MARKS: dict[str, tuple[str, str, str]] = {
+    "violation": ("X", "red", "safety violation"),
+    "contact": ("o", "darkorange", "person touched the stopped robot"),
+    "replan": ("*", "purple", "replan"),
+}
+
+
 def plot_run(
     scene: Scene,
     poses: Sequence[Sequence[float]],
     obstacle_tracks: Mapping[str, Sequence[Sequence[float]]],
     out_path: str | Path,
+    marks: Mapping[str, Sequence[Sequence[float]]] | None = None,
 ) -> Path:
-    """Draw a runtime run: the robot's trajectory (x, y, heading) and each moving obstacle's track."""
+    """Draw a runtime run: the robot's trajectory (x, y, heading), each moving obstacle's track
+    (fading from faint, long ago, to solid, at the end, so that crowds stay readable), and
+    `marks`: where the robot was at each event of a kind of `RUN_MARKS` (`mark-KIND`)."""
+    from matplotlib.collections import LineCollection
+    from matplotlib.colors import to_rgba
+
     out = _check_out_path(out_path)
     fig, ax = _scene_figure(scene, draw_moving=False)
     if poses:
@@ -94,22 +109,41 @@ def plot_run(
         ax.plot(xs, ys, "-", color="tab:blue", lw=1.5, zorder=4, label="robot", gid="run-path")
         ax.plot(xs[-1:], ys[-1:], "o", color="tab:blue", zorder=5, gid="run-end")
     radii = {h.name: h.radius for h in scene.moving}
-    for name, track in obstacle_tracks.items():
+    cycle = [c["color"] for c in _rc_cycle()]
+    for k, (name, track) in enumerate(obstacle_tracks.items()):
         if not track:
             continue
+        colour = cycle[k % len(cycle)]
         xs, ys = [float(p[0]) for p in track], [float(p[1]) for p in track]
-        (line,) = ax.plot(xs, ys, ":", lw=1.2, zorder=4, label=name, gid=f"track-{name}")
+        segments = [[(xs[i], ys[i]), (xs[i + 1], ys[i + 1])] for i in range(len(xs) - 1)]
+        n = max(len(segments), 1)
+        fade = [to_rgba(colour, min(1.0, 0.08 + 0.92 * (i + 1) / n)) for i in range(len(segments))]
+        lines = LineCollection(segments, colors=fade, linewidths=1.0, zorder=4, label=name,
+                               gid=f"track-{name}")
+        ax.add_collection(lines)
         disc = _patches().Circle(
             (xs[-1], ys[-1]),
             radii.get(name, 250.0),
             fill=False,
-            color=line.get_color(),
+            color=colour,
             zorder=4,
             gid=f"track-{name}-end",
         )
         ax.add_patch(disc)
+    for kind, (marker, colour, label) in RUN_MARKS.items():
+        at = (marks or {}).get(kind, [])
+        if at:
+            ax.scatter([float(p[0]) for p in at], [float(p[1]) for p in at], marker=marker,
+                       color=colour, s=70, zorder=6, label=f"{label} ({len(at)})",
+                       gid=f"mark-{kind}")
     _legend(ax)
     return _save(fig, out)
+
+
+def _rc_cycle() -> list[dict[str, Any]]:
+    import matplotlib
+
+    return list(matplotlib.rcParams["axes.prop_cycle"])
 
 
 # ---------------------------------------------------------------------------------------------

@@ -11,10 +11,11 @@ from .log import RunResult
 from .people import PersonSpec, generate_people
 from .plan import Plan, PlanStep
 from .robot import RobotLimits, parse_limit_args, resolve_limits
-from .supervisor import SupervisorConfig
+from .supervisor import NoPlan, SupervisorConfig
 
 __all__ = [
     "DWAConfig",
+    "NoPlan",
     "PersonSpec",
     "Plan",
     "PlanStep",

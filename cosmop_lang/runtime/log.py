@@ -13,6 +13,9 @@ from typing import Any
 
 from ..wording import counted
 
+#: the violation kinds that mean the robot was at fault (see `monitor`)
+ROBOT_FAULT_KINDS = frozenset({"unsafe-command", "envelope", "contact"})
+
 
 @dataclass(frozen=True)
 class Violation:
@@ -28,6 +31,29 @@ class Violation:
     envelope: float
     v: float  #: mm/s
     omega: float  #: deg/s
+
+
+@dataclass(frozen=True)
+class Contact:
+    """One episode of a person touching the robot while it stood still: allowed by passive
+    safety (the robot was stopped), counted apart from violations. `depth` is the least signed
+    distance in the episode (negative: overlapping), `duration` the time in contact, s."""
+
+    person: str
+    start: float
+    end: float
+    duration: float
+    depth: float
+
+
+@dataclass(frozen=True)
+class Clamp:
+    """A command the world cut to the robot's physical limits before executing it."""
+
+    time: float
+    asked: tuple[float, float]  #: (v mm/s, omega deg/s) the controller commanded
+    given: tuple[float, float]  #: what the world executed
+    limit: str  #: which limits cut it, e.g. "accel", "omega_max"
 
 
 @dataclass(frozen=True)
@@ -72,6 +98,7 @@ class CycleRecord:
     people: tuple[tuple[float, float], ...]
     objects: tuple[tuple[str, float, float, bool], ...]
     braking: bool
+    command: tuple[float, float] = (0.0, 0.0)  #: (v mm/s, omega deg/s) executed this cycle
 
 
 @dataclass
@@ -88,7 +115,12 @@ class RunResult:
     #: stopped robot: they ignore it), mm
     min_distance_moving: float
     violations: list[Violation] = field(default_factory=list)
+    #: people touching the robot while it stood still (not the robot's fault)
+    contacts: list[Contact] = field(default_factory=list)
+    clamps: list[Clamp] = field(default_factory=list)
     replans: list[ReplanRecord] = field(default_factory=list)
+    #: the plans executed: {"time": when it began, "steps": plan-file step dicts}
+    plans: list[dict[str, Any]] = field(default_factory=list)
     steps: list[StepRecord] = field(default_factory=list)
     log: list[CycleRecord] = field(default_factory=list)
     people: list[dict[str, Any]] = field(default_factory=list)  #: who walked, and how
@@ -100,8 +132,35 @@ class RunResult:
     def safe(self) -> bool:
         return not self.violations
 
+    @property
+    def robot_at_fault(self) -> list[Violation]:
+        """The violations that are the robot's doing: moving too close, touching, unsafe commands
+        (the rest say an assumption broke: a person faster than V, a limit exceeded)."""
+        return [v for v in self.violations if v.kind in ROBOT_FAULT_KINDS]
+
+    @property
+    def contact_time(self) -> float:
+        """Total time people touched the stopped robot, s."""
+        return sum(c.duration for c in self.contacts)
+
+    def counts(self) -> dict[str, Any]:
+        """The figures a campaign adds up over runs."""
+        return {
+            "completed": self.completed,
+            "violations": len(self.violations),
+            "robot_at_fault": len(self.robot_at_fault),
+            "contacts": len(self.contacts),
+            "contact_time": self.contact_time,
+            "replans": len(self.replans),
+            "clamps": len(self.clamps),
+            "sim_time": self.sim_time,
+            "min_distance_moving": self.min_distance_moving,
+        }
+
     def to_dict(self) -> dict[str, Any]:
-        return _rounded(asdict(self))
+        d = asdict(self)
+        d["counts"] = self.counts()
+        return _rounded(d)
 
     def to_json(self, *, indent: int | None = None) -> str:
         return json.dumps(self.to_dict(), sort_keys=True, indent=indent, allow_nan=False)
@@ -111,8 +170,10 @@ class RunResult:
         state = "completed" if self.completed else "NOT completed"
         return (
             f"{state}: {self.steps_done}/{self.steps_total} steps in {self.sim_time:.1f} s of "
-            f"simulated time, {counted(len(self.violations), 'safety violation')}, "
-            f"{counted(len(self.replans), 'replan')}, "
+            f"simulated time, {counted(len(self.violations), 'safety violation')} "
+            f"({len(self.robot_at_fault)} robot at fault), "
+            f"{counted(len(self.contacts), 'contact')} by people with the stopped robot "
+            f"({self.contact_time:.1f} s), {counted(len(self.replans), 'replan')}, "
             f"least distance while moving {self.min_distance_moving:.1f} mm"
         )
 

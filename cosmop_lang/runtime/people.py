@@ -1,12 +1,15 @@
-"""People: discs that walk around the workspace, with one of four behaviours.
+"""People: discs that walk around the workspace, with one of five behaviours.
 
+* `social` (the default of `run_plan` and `cosmopc run`): reactive, the social-force model of
+  `social.py`: towards goals, around each other, the walls and the robot, never faster than
+  their speed;
 * `straight`: constant velocity, bouncing off walls, objects and the workspace edge;
 * `random`: a random walk of the heading at constant speed, bouncing the same way;
 * `crossing`: aims at a point ahead of the robot, walks through it and on for a while, re-aims;
 * `parked`: stands still (until `park_until` seconds, then walks straight).
 
-People ignore the robot (passive safety makes avoiding them the robot's job) and walk through
-doors, which are open for them. All randomness comes from the one generator passed in.
+The other four ignore the robot ("careless": the worst case passive safety is for) and walk
+through doors, which are open for them. All randomness comes from the one generator passed in.
 """
 
 from __future__ import annotations
@@ -20,11 +23,16 @@ import numpy as np
 from ..errors import InputError
 from ..scene.model import MovingObstacle, Scene
 from ..wording import counted
-from .geometry import Rects, points_rects_distance, segment_rect_overlap
+from .geometry import Rects, points_rects_distance, segment_rect_overlap, square_discs_distance
+from .social import SocialForce
 
-BEHAVIOURS = ("straight", "random", "crossing", "parked")
-#: behaviours `generate_people` hands out, in turn
+BEHAVIOURS = ("straight", "random", "crossing", "parked", "social")
+#: behaviours `generate_people` hands out, in turn, to careless people
 GENERATED_BEHAVIOURS = ("straight", "random", "crossing")
+#: to reactive people
+REACTIVE_BEHAVIOURS = ("social",)
+#: the crowds `run_plan(crowd=...)` and `cosmopc run --people` know
+CROWDS = {"reactive": REACTIVE_BEHAVIOURS, "careless": GENERATED_BEHAVIOURS}
 SPEED_RANGE = (300.0, 1000.0)
 DEFAULT_RADIUS = 250.0
 #: generated people start at least this far from the robot's start (mm)
@@ -82,11 +90,17 @@ class PersonSpec:
 
 
 def generate_people(
-    scene: Scene, n: int, seed: int, *, static: Rects | None = None
+    scene: Scene,
+    n: int,
+    seed: int,
+    *,
+    static: Rects | None = None,
+    behaviours: Sequence[str] = GENERATED_BEHAVIOURS,
+    speed_range: tuple[float, float] = SPEED_RANGE,
 ) -> tuple[PersonSpec, ...]:
     """`n` people in free space, away from the robot's start; deterministic in `seed`.
 
-    Behaviours go round `GENERATED_BEHAVIOURS`; speeds are uniform in `SPEED_RANGE`.
+    Behaviours go round `behaviours`; speeds are uniform in `speed_range`.
     `static` are the rectangles to keep clear of (default: the scene's obstacles and objects).
     """
     if n < 0:
@@ -121,9 +135,9 @@ def generate_people(
                 name=f"person{i + 1}",
                 x=float(p[0]),
                 y=float(p[1]),
-                speed=float(rng.uniform(*SPEED_RANGE)),
+                speed=float(rng.uniform(*speed_range)),
                 radius=r,
-                behaviour=GENERATED_BEHAVIOURS[i % len(GENERATED_BEHAVIOURS)],
+                behaviour=behaviours[i % len(behaviours)],
                 heading=float(rng.uniform(0.0, 360.0)),
             )
         )
@@ -152,6 +166,7 @@ class Crowd:
         specs: Sequence[PersonSpec],
         box: tuple[float, float, float, float],
         rng: np.random.Generator,
+        doors: Sequence[tuple[tuple[float, float], tuple[float, float]]] = (),
     ) -> None:
         self.specs = tuple(specs)
         self.names = [p.name for p in self.specs]
@@ -164,6 +179,12 @@ class Crowd:
         self.behaviour = [p.behaviour for p in self.specs]
         self.timer = np.zeros(len(self.specs))  # crossing: time left before re-aiming
         self.moving = np.array([b != "parked" for b in self.behaviour], dtype=bool)
+        self.is_social = np.array([b == "social" for b in self.behaviour], dtype=bool)
+        self.vel = np.zeros((len(self.specs), 2))  # the social people's velocities, mm/s
+        members = np.nonzero(self.is_social)[0]
+        self.social = (
+            SocialForce(members, self.radius[members], box, rng, doors) if len(members) else None
+        )
 
     @property
     def max_speed(self) -> float:
@@ -173,17 +194,36 @@ class Crowd:
     def velocities(self) -> np.ndarray:
         """(P, 2) current velocities, mm/s."""
         v = np.where(self.moving, self.speed, 0.0)
-        return np.column_stack((v * np.cos(self.heading), v * np.sin(self.heading)))
+        out = np.column_stack((v * np.cos(self.heading), v * np.sin(self.heading)))
+        out[self.is_social] = self.vel[self.is_social]
+        return out
 
     def step(
-        self, dt: float, t: float, robot_xy: tuple[float, float], robot_theta: float, static: Rects
+        self,
+        dt: float,
+        t: float,
+        robot_xy: tuple[float, float],
+        robot_theta: float,
+        static: Rects,
+        robot_half: float = 0.0,
     ) -> None:
         """Advance everyone by dt seconds (t is the time at the start of the step)."""
         if not len(self.specs):
             return
         self._steer(dt, t, robot_xy, robot_theta, static)
+        if self.social is not None:
+            idx = self.social.members
+            acc = self.social.accelerations(
+                self.pos[idx], self.vel[idx], self.speed[idx], self.pos, self.radius, static,
+                (robot_xy[0], robot_xy[1], robot_theta, robot_half), t,
+            )
+            v = self.vel[idx] + acc * dt
+            norm = np.hypot(v[:, 0], v[:, 1])
+            cap = self.speed[idx]
+            v *= np.where(norm > cap, cap / np.maximum(norm, 1e-12), 1.0)[:, None]
+            self.vel[idx] = v
         new = self.pos + self.velocities() * dt
-        self._bounce(new, static)
+        self._bounce(new, static, (robot_xy[0], robot_xy[1], robot_theta, robot_half))
 
     def _steer(
         self, dt: float, t: float, robot_xy: tuple[float, float], robot_theta: float, static: Rects
@@ -211,8 +251,12 @@ class Crowd:
             elif behaviour == "parked" and t >= self.specs[i].park_until:
                 self.moving[i] = True
 
-    def _bounce(self, new: np.ndarray, static: Rects) -> None:
-        """Move to `new`, except where a disc would hit something: there reflect the heading."""
+    def _bounce(
+        self, new: np.ndarray, static: Rects, robot: tuple[float, float, float, float]
+    ) -> None:
+        """Move to `new`, except where a disc would hit something: there a careless person
+        reflects the heading, a social one stops (and picks a new goal); a social person does
+        not step deeper into the robot either."""
         xmin, ymin, xmax, ymax = self.box
         r = self.radius
         hits = (
@@ -227,14 +271,81 @@ class Crowd:
             dy = ny - np.minimum(np.maximum(ny, static[:, 1]), static[:, 3])
             touch = dx * dx + dy * dy < (r * r)[:, None]
             hits |= touch.any(axis=1)
+        if self.social is not None and robot[3] > 0:
+            x, y, th, half = robot
+            before = square_discs_distance(x, y, th, half, self.pos, r)
+            after = square_discs_distance(x, y, th, half, new, r)
+            hits |= self.is_social & (after < 0) & (after < before)
+        if self.social is not None:
+            # where the others stand now, and where they step to (both may step in)
+            hits |= self.is_social & (self._into_others(new, self.pos)
+                                      | self._into_others(new, new))
         if not hits.any():
             self.pos = new
             return
         pos = new.copy()
-        for i in np.nonzero(hits & self.moving)[0]:
+        for i in np.nonzero(hits & self.is_social)[0]:
+            # slide along what is in the way (one axis of the move), else stop and re-aim
+            pos[i] = self.pos[i]
+            for keep in (0, 1):
+                slid = self.pos[i].copy()
+                slid[keep] = new[i, keep]
+                if self._free(i, slid, static, robot, pos):
+                    pos[i] = slid
+                    self.vel[i, 1 - keep] = 0.0
+                    break
+            else:
+                self.vel[i] = 0.0
+                assert self.social is not None
+                self.social.give_up(int(np.searchsorted(self.social.members, i)))
+        for i in np.nonzero(hits & self.moving & ~self.is_social)[0]:
             pos[i] = self.pos[i]
             self.heading[i] = self._reflect(i, float(new[i, 0]), float(new[i, 1]), static)
         self.pos = pos
+
+    def _into_others(self, new: np.ndarray, others: np.ndarray) -> np.ndarray:
+        """(P,) whether each person at `new` would overlap someone at `others` more than now."""
+        rr = self.radius[:, None] + self.radius[None, :]
+        gap_now = np.hypot(*(self.pos[:, None, :] - others[None, :, :]).transpose(2, 0, 1)) - rr
+        gap_new = np.hypot(*(new[:, None, :] - others[None, :, :]).transpose(2, 0, 1)) - rr
+        np.fill_diagonal(gap_now, np.inf)
+        np.fill_diagonal(gap_new, np.inf)
+        return np.any((gap_new < 0) & (gap_new < gap_now), axis=1)
+
+    def _free(
+        self,
+        i: int,
+        p: np.ndarray,
+        static: Rects,
+        robot: tuple[float, float, float, float],
+        others: np.ndarray,
+    ) -> bool:
+        """Whether person i may stand at p: inside the workspace, clear of every rectangle, and
+        no deeper into the robot or anybody (where they are now, or at `others`) than now."""
+        r = float(self.radius[i])
+        xmin, ymin, xmax, ymax = self.box
+        if p[0] - r < xmin or p[0] + r > xmax or p[1] - r < ymin or p[1] + r > ymax:
+            return False
+        if len(static):
+            dx = p[0] - np.clip(p[0], static[:, 0], static[:, 2])
+            dy = p[1] - np.clip(p[1], static[:, 1], static[:, 3])
+            if np.any(dx * dx + dy * dy < r * r):
+                return False
+        x, y, th, half = robot
+        if half > 0:
+            rad = self.radius[i : i + 1]
+            after = square_discs_distance(x, y, th, half, p[None, :], rad)[0]
+            before = square_discs_distance(x, y, th, half, self.pos[i : i + 1], rad)[0]
+            if after < 0 and after < before:
+                return False
+        gap_now = np.hypot(*(self.pos - self.pos[i]).T) - self.radius - r
+        gap_now[i] = math.inf
+        for where in (self.pos, others):
+            gap = np.hypot(*(where - p).T) - self.radius - r
+            gap[i] = math.inf
+            if np.any((gap < 0) & (gap < gap_now)):
+                return False
+        return True
 
     def _reflect(self, i: int, nx: float, ny: float, static: Rects) -> float:
         """The heading of person i after bouncing off whatever it would touch at (nx, ny)."""

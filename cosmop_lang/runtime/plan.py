@@ -3,8 +3,9 @@
 A step k is action k, leading from state k to state k+1; its `pose` is the robot pose after it.
 `validate_steps` checks the shape of every field, then that the plan fits the scene: known
 door and object names, each Push starting on one of its door's poses and ending on the other,
-PickUp/Leave done at heading 0 in front of the object. Every problem is a `PlanError` naming
-the step and the field.
+PickUp/Leave done at heading 0 in front of the object, no waypoint's footprint inside a wall and
+no Go To leg through one (`plan_scene`). Every problem is a `PlanError` naming the step and the
+field (or the wall).
 """
 
 from __future__ import annotations
@@ -18,9 +19,10 @@ from pathlib import Path
 from typing import Any
 
 from ..errors import PlanError
-from ..model.trace import ExactDecimal
 from ..model.planfile import PLAN_FORMAT, check_document, kind_of, read_plan_document
+from ..model.trace import ExactDecimal
 from ..scene.model import Scene
+from .plan_scene import footprint_conflict, leg_conflict
 from .robot import angle_between
 from .world import ObjectState
 
@@ -97,11 +99,14 @@ def validate_steps(
     path: str | None = None,
     tolerance: float = PLAN_TOLERANCE,
     first_step: int = 1,
+    check_first_leg: bool = True,
 ) -> tuple[PlanStep, ...]:
     """Check steps (decoded JSON or `PlanStep`s) against the scene, starting from `pose`.
 
     `tolerance` (mm and degrees) is how far a Push's start may be from its door pose, and a
-    PickUp/Leave pose from its object; a replan starting from a measured pose uses a larger one.
+    PickUp/Leave pose from its object; a replan starting from a measured pose uses a larger one
+    (and `check_first_leg=False`: the robot's measured pose is no pose of the plan's, and its
+    turned square is not the plan's axis-parallel one).
     """
     doors = {d.name: d for d in scene.doors}
     sides = {b.name: float(b.l) for b in scene.objects}
@@ -115,6 +120,7 @@ def validate_steps(
         if step.step != number:
             raise PlanError(f"{where}: field 'step' is {step.step}, expected {number}", path=path)
         _inside(step.pose, scene, where, path)
+        _clear_of_walls(step, prev_pose, scene, where, path, i > 0 or check_first_leg)
         if step.primitive in ("Push",):
             name = step.args[0]
             if name not in doors:
@@ -264,6 +270,34 @@ def _check_stay(before: tuple[float, float, float], after: tuple[float, float, f
         raise PlanError(f"{where}: field 'pose': a Stay keeps the pose "
                         f"({before[0]:g}, {before[1]:g}, {before[2]:g}), not "
                         f"({after[0]:g}, {after[1]:g}, {after[2]:g})", path=path)
+
+
+def _clear_of_walls(
+    step: PlanStep,
+    prev: tuple[float, float, float],
+    scene: Scene,
+    where: str,
+    path: str | None,
+    check_leg: bool,
+) -> None:
+    half = float(scene.agent.l) / 2
+    x, y = step.pose[0], step.pose[1]
+    wall = footprint_conflict(x, y, half, scene)
+    if wall is not None:
+        raise PlanError(
+            f"{where}: field 'pose': the robot at ({x:g}, {y:g}) overlaps the obstacle {wall}",
+            path=path,
+            hint="a waypoint's footprint may touch an obstacle, not overlap it",
+        )
+    if step.primitive == "GoTo" and check_leg:
+        wall = leg_conflict((prev[0], prev[1]), (x, y), half, scene)
+        if wall is not None:
+            raise PlanError(
+                f"{where}: the straight leg from ({prev[0]:g}, {prev[1]:g}) to ({x:g}, {y:g}) "
+                f"passes through the obstacle {wall}",
+                path=path,
+                hint="a Go To leg may run along an obstacle, not through it",
+            )
 
 
 def _check_push(

@@ -43,9 +43,21 @@ PUSH_TURN_FIRST = 10.0
 #: a pushed door closes once the robot is this far beyond its stopping envelope from it, mm
 DOOR_CLOSE_MARGIN = 200.0
 
-#: `replan(current_state, scene_update)` -> new steps (dicts as in a plan file, or `PlanStep`s)
-#: or None to give up
-Replanner = Callable[[dict[str, Any], dict[str, Any]], "Sequence[dict[str, Any] | PlanStep] | None"]
+
+
+@dataclass(frozen=True)
+class NoPlan:
+    """A replanner's answer that no plan exists from here, and why ("no plan avoids the person
+    at (x, y)"): the run stops at once with that reason (None only says it gave up)."""
+
+    reason: str
+
+
+#: `replan(current_state, scene_update)` -> new steps (dicts as in a plan file, or `PlanStep`s),
+#: `NoPlan(reason)`, or None to give up
+Replanner = Callable[
+    [dict[str, Any], dict[str, Any]], "Sequence[dict[str, Any] | PlanStep] | NoPlan | None"
+]
 
 
 @dataclass(frozen=True)
@@ -79,18 +91,27 @@ class Supervisor:
         dwa: DWAConfig | None = None,
         replan: Replanner | None = None,
         max_time: float = 900.0,
+        plan_latency: float = 0.0,
     ) -> None:
         self.world, self.monitor = world, monitor
         self.cfg = config or SupervisorConfig()
         self.dwa = dwa or DWAConfig()
         self.queue = list(steps)
+        #: every plan executed: the initial one, then each replan's, from when it began
+        self.plans: list[dict[str, Any]] = [
+            {"time": 0.0, "steps": [s.to_dict() for s in self.queue]}
+        ]
         self.replan_fn = replan
         self.max_time = max_time
+        self.plan_latency = plan_latency
         self.log: list[CycleRecord] = []
         self.records: list[StepRecord] = []
         self.replans: list[ReplanRecord] = []
         self.step_number = 0
         self._pushing = False
+        # where each person was when they last moved STANDING_DRIFT away, and since when
+        self._anchor = world.crowd.pos.copy()
+        self._anchor_t = np.zeros(len(world.crowd.names))
 
     # -- the plan ---------------------------------------------------------------------------
     def run(self) -> RunResult:
@@ -110,12 +131,16 @@ class Supervisor:
             if record.status == "done":
                 done, i, start_pose = done + 1, i + 1, step.pose
                 continue
+            if self.world.t >= self.max_time:
+                message = f"out of time ({self.max_time:g} s) in step {step.step} ({step.primitive})"
+                break
             new, why = self._replan(record, self.queue[i:], start_pose)
             if new is None:
                 message = f"step {step.step} ({step.primitive}) {record.status}: {record.reason}"
                 message += f"; {why}" if why else ""
                 break
             self.queue, i, start_pose = new, 0, self.world.robot.pose_deg()
+            self.plans.append({"time": self.world.t, "steps": [s.to_dict() for s in new]})
         w = self.world
         return RunResult(
             completed=i == len(self.queue) and w.t < self.max_time + 1e-9,
@@ -126,7 +151,10 @@ class Supervisor:
             min_person_distance=self.monitor.min_person_distance,
             min_distance_moving=self.monitor.min_moving_distance,
             violations=list(self.monitor.violations),
+            contacts=list(self.monitor.contacts),
+            clamps=list(w.clamps),
             replans=self.replans,
+            plans=self.plans,
             steps=self.records,
             log=self.log,
             people=[dict(vars(p)) for p in w.crowd.specs],
@@ -173,9 +201,13 @@ class Supervisor:
             "failed_step": remaining[0].to_dict(),
             "blocking": blocking,
         }
+        asked_at, asked_pose = w.t, w.robot.pose_deg()
         raw = self.replan_fn(state, update)
+        self._wait_for_plan()
         new: list[PlanStep] | None = None
         why = "the replanner found no plan" if raw is None else ""
+        if isinstance(raw, NoPlan):
+            why, raw = raw.reason, None
         if raw is not None:
             first = (
                 raw[0].step
@@ -191,6 +223,7 @@ class Supervisor:
                         w.robot.pose_deg(),
                         objects,
                         tolerance=self.cfg.pos_tol,
+                        check_first_leg=False,
                         first_step=first
                         if isinstance(first, int) and not isinstance(first, bool)
                         else 1,
@@ -200,16 +233,22 @@ class Supervisor:
                 why = f"the replanner's steps do not fit: {e.message}"
         self.replans.append(
             ReplanRecord(
-                w.t,
+                asked_at,
                 record.step,
                 update["reason"],
-                w.robot.pose_deg(),
+                asked_pose,
                 tuple(blocking),
                 None if new is None else len(new),
                 why,
             )
         )
         return new, why
+
+    def _wait_for_plan(self) -> None:
+        """The world moves on while the plan is made: `plan_latency` seconds of cycles in which
+        the robot brakes (a fixed time, so that identical seeds still give identical logs)."""
+        for _ in range(round(self.plan_latency / self.world.limits.cycle)):
+            self._cycle(brake_command(self.world.robot, self.world.limits))
 
     def _blocking(self, step: PlanStep) -> list[dict[str, Any]]:
         """People on the step's waypoint (`on_waypoint`: within half the robot's side of its
@@ -238,6 +277,8 @@ class Supervisor:
                         "keep": float(keep),
                         "speed": float(speeds[j]),
                         "on_waypoint": on_waypoint,
+                        # how long they have stayed within STANDING_DRIFT of one spot, s
+                        "still_for": float(w.t - self._anchor_t[j]),
                     }
                 )
         return out
@@ -365,6 +406,7 @@ class Supervisor:
     def _cycle(self, cmd: Command) -> None:
         w = self.world
         r = w.robot
+        cmd = w.clamp(cmd)
         self.log.append(
             CycleRecord(
                 t=w.t,
@@ -375,10 +417,15 @@ class Supervisor:
                 people=tuple((float(p[0]), float(p[1])) for p in w.crowd.pos),
                 objects=tuple((k, o.x, o.y, o.carried) for k, o in w.objects.items()),
                 braking=cmd.braking,
+                command=(cmd.v, math.degrees(cmd.omega)),
             )
         )
         self.monitor.check_command(w, cmd)
         w.step(cmd, self.cfg.substeps, self.monitor.observe)
+        if len(w.crowd.names):
+            moved = np.hypot(*(w.crowd.pos - self._anchor).T) > STANDING_DRIFT
+            self._anchor[moved] = w.crowd.pos[moved]
+            self._anchor_t[moved] = w.t
         if w.open_door is not None and not self._pushing:
             self._close_door_behind()
 

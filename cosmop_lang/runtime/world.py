@@ -15,6 +15,7 @@ import numpy as np
 
 from ..scene.model import Scene
 from .geometry import Rects, rects_array
+from .log import Clamp
 from .people import Crowd, PersonSpec
 from .perception import Perception
 from .push import NamedRect, cut_opening
@@ -71,8 +72,11 @@ class World:
         self.open_door: str | None = None
         self.robot = RobotState(pose[0], pose[1], math.radians(pose[2]))
         self.objects = {k: ObjectState(v.x, v.y, v.carried) for k, v in objects.items()}
-        self.crowd = Crowd(people, self.box, rng)
+        door_poses = [((float(d.q1[0]), float(d.q1[1])), (float(d.q2[0]), float(d.q2[1])))
+                      for d in scene.doors]
+        self.crowd = Crowd(people, self.box, rng, door_poses)
         self.t = 0.0
+        self.clamps: list[Clamp] = []  #: every command cut to the robot's physical limits
         self._map_key: object = None
         self._map: tuple[list[NamedRect], Rects, Rects] = ([], rects_array([]), rects_array([]))
 
@@ -121,10 +125,45 @@ class World:
         )
 
     # -- dynamics -------------------------------------------------------------------------------
+    def clamp(self, cmd: Command) -> Command:
+        """`cmd` cut to what the robot can do in one cycle: speeds within v_max, v_back and
+        omega_max; the speed change within A eps (faster) or b eps (slower), the turn rate's
+        within alpha eps; no change of direction within a cycle. A cut is logged in `clamps`."""
+        lim, r = self.limits, self.robot
+        eps = lim.cycle
+        v, w, cut = cmd.v, cmd.omega, []
+        if v > lim.v_max or v < -lim.v_back:
+            v, cut = min(max(v, -lim.v_back), lim.v_max), cut + ["v_max" if v > 0 else "v_back"]
+        top = lim.omega_max_rad
+        if abs(w) > top:
+            w, cut = math.copysign(top, w), cut + ["omega_max"]
+        if r.v * v < 0:
+            v, cut = 0.0, cut + ["direction"]
+        faster = abs(v) > abs(r.v)
+        dv = (lim.accel if faster else lim.brake) * eps
+        if abs(v - r.v) > dv * (1 + 1e-9):
+            v, cut = r.v + math.copysign(dv, v - r.v), cut + ["accel" if faster else "brake"]
+        dw = lim.alpha_rad * eps
+        if abs(w - r.omega) > dw * (1 + 1e-9):
+            w, cut = r.omega + math.copysign(dw, w - r.omega), cut + ["alpha"]
+        if not cut:
+            return cmd
+        self.clamps.append(
+            Clamp(
+                self.t,
+                (cmd.v, math.degrees(cmd.omega)),
+                (v, math.degrees(w)),
+                ", ".join(cut),
+            )
+        )
+        return Command(v, w, cmd.braking)
+
     def step(
         self, cmd: Command, substeps: int, observe: Callable[[World], None] | None = None
     ) -> None:
-        """One control cycle towards `cmd`, in `substeps` exact arcs, observing after each."""
+        """One control cycle towards `cmd` (clamped first), in `substeps` exact arcs, observing
+        after each."""
+        cmd = self.clamp(cmd)
         lim = self.limits
         eps = lim.cycle
         dt = eps / substeps
@@ -143,7 +182,7 @@ class World:
             if k == substeps - 1:  # end exactly on the commanded (or braked-to) speeds
                 va, wa = cmd.v, cmd.omega
             r.v, r.omega = va, wa
-            self.crowd.step(dt, self.t, (r.x, r.y), r.theta, people_static)
+            self.crowd.step(dt, self.t, (r.x, r.y), r.theta, people_static, self.half)
             self.t += dt
             for o in self.objects.values():
                 if o.carried:

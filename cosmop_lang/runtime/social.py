@@ -1,0 +1,238 @@
+"""Reactive people: the social-force model (Helbing and Molnar 1995), vectorized over people.
+
+Each person walks towards a goal at their own desired speed and is pushed away from the other
+people, the walls and objects, the workspace edge and the robot's footprint by forces that fall
+off exponentially with the gap:
+
+    dv/dt = (v0 e - v) / tau  +  sum_j A_p w(phi) exp(-gap_j / B_p) n_j  +  sum_k A_s exp(-gap_k / B_s) n_k
+
+(e: the unit vector to the goal; n: the unit vector away from the other body; w(phi) =
+lambda + (1 - lambda)(1 + cos phi)/2 weighs what lies ahead more than what lies behind). The
+speed is then capped at the person's desired speed, so nobody ever exceeds the V the robot
+assumes. A step that would put a disc into a wall, an object or the workspace edge, or deeper
+into the robot, is not taken: the person stops and picks a new goal. Goals are random free
+points in sight, or (3 times in 10) a door's pose in sight and then its other pose, straight
+through the opening, into the next room (all randomness from the generator passed in); a
+reached goal, or 4 s without getting 300 mm closer, picks a new one.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+import numpy as np
+
+from .geometry import Rects, segment_rect_overlap
+
+#: relaxation time towards the desired velocity, s
+TAU = 0.5
+#: person-person repulsion: strength (mm/s^2) and range (mm); weight of what is behind
+A_PEOPLE, B_PEOPLE, LAMBDA = 2000.0, 300.0, 0.35
+#: how much of the push from someone ahead turns into a sidestep to the right
+KEEP_RIGHT = 0.5
+#: static repulsion (walls, objects, the workspace edge)
+A_STATIC, B_STATIC = 1500.0, 100.0
+#: repulsion from the robot's footprint (stronger, longer range: people keep clear of machines)
+A_ROBOT, B_ROBOT = 2000.0, 200.0
+#: beyond this gap a body exerts no force, mm
+REACH = 2000.0
+#: a goal this close is reached; a goal not approached by GOAL_PROGRESS in GOAL_PATIENCE s is
+#: given up
+GOAL_REACHED, GOAL_PROGRESS, GOAL_PATIENCE = 300.0, 300.0, 4.0
+#: goals keep this far (beyond the radius) from walls and objects, where their push is weak, mm
+GOAL_CLEARANCE = 250.0
+#: how many random points a new goal is drawn from
+GOAL_TRIES = 40
+#: the chance that a new goal is a door in sight (then on through it, to its other pose), and
+#: how close to the door's pose counts as there (so that the way on is straight through), mm
+DOOR_CHANCE, DOOR_REACHED = 0.3, 150.0
+
+
+class SocialForce:
+    """The goals and forces of the social people of a crowd (indices `members`)."""
+
+    def __init__(
+        self,
+        members: np.ndarray,
+        radius: np.ndarray,
+        box: tuple[float, float, float, float],
+        rng: np.random.Generator,
+        doors: Sequence[tuple[tuple[float, float], tuple[float, float]]] = (),
+    ) -> None:
+        self.members = members
+        self.doors = [(np.array(a), np.array(b)) for a, b in doors]
+        self.radius = radius
+        self.box = box
+        self.rng = rng
+        n = len(radius)
+        self.goal = np.full((n, 2), np.nan)
+        self.best = np.full(n, np.inf)  # least distance to the goal so far
+        self.since = np.zeros(n)  # when it last got GOAL_PROGRESS closer
+        self.reach = np.full(n, GOAL_REACHED)  # how close counts as there
+        self.then: list[np.ndarray | None] = [None] * n  # the goal after this one (a door's far pose)
+
+    # -- goals ----------------------------------------------------------------------------
+    def _new_goal(self, i: int, here: np.ndarray, t: float, static: Rects) -> None:
+        r = float(self.radius[i])
+        xmin, ymin, xmax, ymax = self.box
+        grown = static + np.array([-r, -r, r, r]) if len(static) else static
+
+        def in_sight(g: np.ndarray) -> bool:
+            return all(segment_rect_overlap(tuple(here), tuple(g), tuple(q)) is None
+                       for q in grown.tolist())
+
+        nxt, self.then[i] = self.then[i], None
+        if nxt is not None:  # on through the door: its poses face each other across the opening
+            self._set_goal(i, here, nxt, t)
+            return
+        if self.doors and self.rng.uniform() < DOOR_CHANCE:
+            # to another room: to a pose of a door in sight, then straight through to the other
+            ends = [(a, b) for a, b in self.doors] + [(b, a) for a, b in self.doors]
+            near = [(a, b) for a, b in ends if math.hypot(*(a - here)) > GOAL_REACHED
+                    and in_sight(a)]
+            if near:
+                a, b = near[int(self.rng.integers(len(near)))]
+                self._set_goal(i, here, a, t, DOOR_REACHED)
+                self.then[i] = b
+                return
+        fallback = None
+        for _ in range(GOAL_TRIES):
+            m = r + GOAL_CLEARANCE
+            g = self.rng.uniform([xmin + m, ymin + m], [xmax - m, ymax - m])
+            if len(static) and _inside_any(g, grown, GOAL_CLEARANCE):
+                continue
+            if math.hypot(*(g - here)) < 2 * GOAL_REACHED:
+                continue
+            fallback = g if fallback is None else fallback
+            if in_sight(g):
+                fallback = g
+                break
+        self._set_goal(i, here, here if fallback is None else fallback, t)
+
+    def _set_goal(
+        self, i: int, here: np.ndarray, goal: np.ndarray, t: float, reach: float = GOAL_REACHED
+    ) -> None:
+        self.goal[i] = goal
+        self.reach[i] = reach
+        self.best[i] = math.hypot(*(goal - here))
+        self.since[i] = t
+
+    def _update_goals(self, pos: np.ndarray, t: float, static: Rects) -> None:
+        for i in range(len(self.radius)):
+            here = pos[i]
+            if np.isnan(self.goal[i, 0]):
+                self._new_goal(i, here, t, static)
+                continue
+            d = math.hypot(*(self.goal[i] - here))
+            if d < self.reach[i] or t - self.since[i] > GOAL_PATIENCE:
+                if d >= self.reach[i]:
+                    self.then[i] = None  # stuck on the way: not on through a door
+                self._new_goal(i, here, t, static)
+            elif d < self.best[i] - min(GOAL_PROGRESS, self.best[i] / 2):
+                self.best[i], self.since[i] = d, t
+
+    def give_up(self, i: int) -> None:
+        """Person i was stopped by something: pick a new goal at the next step."""
+        self.goal[i] = np.nan
+        self.then[i] = None
+
+    # -- forces ---------------------------------------------------------------------------
+    def accelerations(
+        self,
+        pos: np.ndarray,
+        vel: np.ndarray,
+        speed: np.ndarray,
+        others: np.ndarray,
+        others_r: np.ndarray,
+        static: Rects,
+        robot: tuple[float, float, float, float],
+        t: float,
+    ) -> np.ndarray:
+        """(n, 2) accelerations of the members at `pos` with velocities `vel` and desired speeds
+        `speed`; `others` (m, 2) are every person (members included), `robot` (x, y, theta,
+        half side)."""
+        self._update_goals(pos, t, static)
+        to_goal = self.goal - pos
+        dist = np.hypot(to_goal[:, 0], to_goal[:, 1])
+        e = to_goal / np.maximum(dist, 1e-9)[:, None]
+        # slow down on arrival instead of overshooting, except at a door's pose: on through it
+        at_door = np.array([t is not None for t in self.then])
+        desired = np.where(at_door, speed, np.minimum(speed, dist / TAU))[:, None] * e
+        acc = (desired - vel) / TAU
+        r = self.radius[:, None]
+        # other people
+        rel = pos[:, None, :] - others[None, :, :]  # from them to me
+        cd = np.hypot(rel[..., 0], rel[..., 1])
+        gap = cd - r - others_r[None, :]
+        n = rel / np.maximum(cd, 1e-9)[..., None]
+        cos_phi = -np.sum(n * e[:, None, :], axis=-1)  # they lie ahead of me: cos phi > 0
+        weight = LAMBDA + (1 - LAMBDA) * (1 + cos_phi) / 2
+        push = A_PEOPLE * weight * np.exp(-np.maximum(gap, -r) / B_PEOPLE)
+        push = np.where((cd > 1e-9) & (gap < REACH), push, 0.0)
+        acc += np.sum(push[..., None] * n, axis=1)
+        # and keep to the right of someone ahead (a head-on pair would otherwise only brake)
+        right = np.column_stack((e[:, 1], -e[:, 0]))
+        ahead = np.sum(push * np.maximum(cos_phi, 0.0), axis=1)
+        acc += KEEP_RIGHT * ahead[:, None] * right
+        # walls and objects: away from the nearest point of each rectangle
+        if len(static):
+            near = np.stack(
+                (
+                    np.clip(pos[:, 0:1], static[:, 0], static[:, 2]),
+                    np.clip(pos[:, 1:2], static[:, 1], static[:, 3]),
+                ),
+                axis=-1,
+            )
+            acc += _repel(pos[:, None, :] - near, r, A_STATIC, B_STATIC)
+        xmin, ymin, xmax, ymax = self.box
+        edge = np.stack(
+            (
+                np.column_stack((pos[:, 0] - xmin, np.zeros(len(pos)))),
+                np.column_stack((pos[:, 0] - xmax, np.zeros(len(pos)))),
+                np.column_stack((np.zeros(len(pos)), pos[:, 1] - ymin)),
+                np.column_stack((np.zeros(len(pos)), pos[:, 1] - ymax)),
+            ),
+            axis=1,
+        )
+        acc += _repel(edge, r, A_STATIC, B_STATIC)
+        # the robot's footprint: the nearest point of the turned square
+        rx, ry, th, half = robot
+        c, s = math.cos(th), math.sin(th)
+        q = pos - np.array([rx, ry])
+        local = np.column_stack((q[:, 0] * c + q[:, 1] * s, -q[:, 0] * s + q[:, 1] * c))
+        clamped = np.clip(local, -half, half)
+        near_local = clamped
+        inside = np.all(np.abs(local) < half, axis=1)
+        if inside.any():  # a centre inside the square: the nearest side
+            ax = np.argmax(np.abs(local), axis=1)
+            for i in np.nonzero(inside)[0]:
+                near_local[i, ax[i]] = math.copysign(half, local[i, ax[i]])
+        near = np.column_stack(
+            (rx + near_local[:, 0] * c - near_local[:, 1] * s,
+             ry + near_local[:, 0] * s + near_local[:, 1] * c)
+        )
+        away = pos - near
+        away[inside] *= -1
+        acc += _repel(away[:, None, :], r, A_ROBOT, B_ROBOT)
+        return acc
+
+
+def _repel(away: np.ndarray, r: np.ndarray, strength: float, reach: float) -> np.ndarray:
+    """Sum over bodies of strength exp(-gap/reach) along `away` (n, k, 2), gap = |away| - r."""
+    d = np.hypot(away[..., 0], away[..., 1])
+    gap = d - r
+    f = np.where(gap < REACH, strength * np.exp(-np.maximum(gap, -r) / reach), 0.0)
+    unit = away / np.maximum(d, 1e-9)[..., None]
+    return np.sum(f[..., None] * unit, axis=1)
+
+
+def _inside_any(p: np.ndarray, rects: Rects, margin: float) -> bool:
+    return bool(
+        np.any(
+            (p[0] > rects[:, 0] - margin)
+            & (p[0] < rects[:, 2] + margin)
+            & (p[1] > rects[:, 1] - margin)
+            & (p[1] < rects[:, 3] + margin)
+        )
+    )
