@@ -11,8 +11,9 @@ lambda + (1 - lambda)(1 + cos phi)/2 weighs what lies ahead more than what lies 
 speed is then capped at the person's desired speed, so nobody ever exceeds the V the robot
 assumes. A step that would put a disc into a wall, an object or the workspace edge, or deeper
 into the robot, is not taken: the person stops and picks a new goal. Goals are random free
-points in sight, or (3 times in 10) a door's pose in sight and then its other pose, straight
-through the opening, into the next room (all randomness from the generator passed in); a
+points in sight, or (3 times in 10) a point in sight on a door's line 400 mm beyond one of its
+poses and then the point 400 mm beyond the other, straight through the opening, into the next
+room (all randomness from the generator passed in); a
 reached goal, or 4 s without getting 300 mm closer, picks a new one.
 """
 
@@ -47,6 +48,9 @@ GOAL_TRIES = 40
 #: the chance that a new goal is a door in sight (then on through it, to its other pose), and
 #: how close to the door's pose counts as there (so that the way on is straight through), mm
 DOOR_CHANCE, DOOR_REACHED = 0.3, 150.0
+#: people go through a door from and to points this far beyond its poses (the robot's
+#: waypoints), on the line through them, mm
+DOOR_APPROACH = 400.0
 
 
 class SocialForce:
@@ -87,8 +91,19 @@ class SocialForce:
             self._set_goal(i, here, nxt, t)
             return
         if self.doors and self.rng.uniform() < DOOR_CHANCE:
-            # to another room: to a pose of a door in sight, then straight through to the other
-            ends = [(a, b) for a, b in self.doors] + [(b, a) for a, b in self.doors]
+            # to another room: to a point on a door's line in sight, then straight through to
+            # the point on the other side; both DOOR_APPROACH beyond the door's poses, which are
+            # the robot's waypoints (people walk through them, they do not aim at them)
+            def free(g: np.ndarray) -> bool:
+                inside = xmin + r <= g[0] <= xmax - r and ymin + r <= g[1] <= ymax - r
+                return inside and not (len(static) and _inside_any(g, grown, 0.0))
+
+            ends = []
+            for p, q in self.doors:
+                u = (q - p) / max(float(np.hypot(*(q - p))), 1e-9)
+                a, b = p - DOOR_APPROACH * u, q + DOOR_APPROACH * u
+                a, b = (a if free(a) else p), (b if free(b) else q)  # no room beyond: the pose
+                ends += [(a, b), (b, a)]
             near = [(a, b) for a, b in ends if math.hypot(*(a - here)) > GOAL_REACHED
                     and in_sight(a)]
             if near:
