@@ -182,7 +182,7 @@ def test_the_summary_and_counts_show_both_figures():
     assert counts["robot_at_fault"] == len(result.robot_at_fault) == 0
     assert counts["contacts"] == len(result.contacts)
     summary = result.summary()
-    assert "0 safety violations (0 robot at fault)" in summary
+    assert "0 safety violations, 0 replans, " in summary and "; 0 at the robot's fault, " in summary
     n = len(result.contacts)
     assert f"{n} contact{'' if n == 1 else 's'} by people with the stopped robot" in summary
     assert json.loads(result.to_json())["counts"]["contacts"] == len(result.contacts)

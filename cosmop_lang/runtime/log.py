@@ -170,11 +170,12 @@ class RunResult:
         state = "completed" if self.completed else "NOT completed"
         return (
             f"{state}: {self.steps_done}/{self.steps_total} steps in {self.sim_time:.1f} s of "
-            f"simulated time, {counted(len(self.violations), 'safety violation')} "
-            f"({len(self.robot_at_fault)} robot at fault), "
+            f"simulated time, {counted(len(self.violations), 'safety violation')}, "
+            f"{counted(len(self.replans), 'replan')}, "
+            f"least distance while moving {self.min_distance_moving:.1f} mm; "
+            f"{len(self.robot_at_fault)} at the robot's fault, "
             f"{counted(len(self.contacts), 'contact')} by people with the stopped robot "
-            f"({self.contact_time:.1f} s), {counted(len(self.replans), 'replan')}, "
-            f"least distance while moving {self.min_distance_moving:.1f} mm"
+            f"({self.contact_time:.1f} s)"
         )
 
 
