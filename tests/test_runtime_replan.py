@@ -116,7 +116,7 @@ def test_the_world_moves_on_during_a_fixed_planning_latency():
     walker = PersonSpec("walker", 1500.0, 1500.0, speed=600.0, behaviour="social")
     runs = [
         run_plan(SCENE, STEPS, people=[parked_on_w(), walker], replan=detour_replanner(calls),
-                 plan_latency=2.0)
+                 plan_latency=2.0, max_time=900.0)
         for _ in range(2)
     ]
     assert runs[0].to_json() == runs[1].to_json()  # deterministic
