@@ -86,16 +86,25 @@ class Outcome:
 
 
 def _err(text: str) -> None:
-    sys.stderr.write(text.rstrip("\n") + "\n")
-    sys.stderr.flush()
+    from .streams import write_stderr
+
+    write_stderr(text.rstrip("\n") + "\n")
 
 
-def guarded(fn: Callable[[], int], json_errors: bool = False) -> None:
-    """Run a command body; render errors (with `json_errors`, also as a JSON document on
+def guarded(fn: Callable[[], int], json_errors: bool = False, *, timeout: float | None = None,
+            max_memory: int | None = None) -> None:
+    """Run a command body within the run's limits (`--timeout` from reading the input to the
+    answer, `--max-memory`); render errors (with `json_errors`, also as a JSON document on
     stdout); exit with the policy's code."""
+    from . import limits
+    from .streams import standard_streams
     from .syntax.numbers import long_int_text
 
-    with long_int_text():
+    if timeout is not None and not timeout > 0:
+        _err(f"error: --timeout must be a positive number of seconds, not {timeout}")
+        raise typer.Exit(exitcodes.INPUT_ERROR)
+    memory = limits.default_memory_mb() if max_memory is None else max_memory
+    with standard_streams(), long_int_text(), limits.run_limits(timeout, memory):
         code = _run_and_render(fn, json_errors)
     raise typer.Exit(code)
 
@@ -103,6 +112,7 @@ def guarded(fn: Callable[[], int], json_errors: bool = False) -> None:
 def _run_and_render(fn: Callable[[], int], json_errors: bool = False) -> int:
     """The body's exit code, or that of what it raised, rendered on stderr."""
     from .deep import run_deep
+    from .streams import OutputError, flush_stdout, silence_stdout, wrote_stdout
 
     def on_term(signum: int, frame: Any) -> None:
         raise KeyboardInterrupt
@@ -113,13 +123,19 @@ def _run_and_render(fn: Callable[[], int], json_errors: bool = False) -> int:
     previous_int = signal.signal(signal.SIGINT, signal.default_int_handler)
     try:
         try:
-            return run_deep(fn)
+            code = run_deep(fn)
+            flush_stdout()  # a full disk or a closed stdout is reported while it can be
+            return code
         finally:
             signal.signal(signal.SIGTERM, previous)
             signal.signal(signal.SIGINT, previous_int)
+    except OutputError as e:  # stdout is full or closed: exit 2, and the exit flush is quiet
+        silence_stdout()
+        _err(str(e))
+        return e.exit_code
     except CosmopError as e:
         _err(cli_words(str(e)))
-        if json_errors:
+        if json_errors and not wrote_stdout():  # (one document: not after the answer)
             _print_json_error(e)
         return Outcome.for_error(e)
     except BrokenPipeError:
@@ -133,8 +149,10 @@ def _run_and_render(fn: Callable[[], int], json_errors: bool = False) -> int:
         procs.kill_all()
         _err("cosmopc: interrupted")
         return exitcodes.UNKNOWN
-    except MemoryError:
-        _err("error: out of memory")
+    except MemoryError as e:
+        from .limits import memory_error
+
+        _err(cli_words(str(memory_error(e))))
         return exitcodes.UNKNOWN
     except RecursionError:
         _err("internal error: recursion too deep; please report this input")
@@ -163,6 +181,9 @@ _FLAG_WORDS = (
     (r"the search's first bound (\d+) is above its last (\d+)",
      r"--min-bound \1 is above --max-bound \2"),
     (r"^error: the timeout must be", "error: --timeout must be"),
+    (r"its time limit of (\S+) s", r"--timeout \1 s"),
+    (r"its memory limit of (\d+) MB", r"--max-memory \1 MB"),
+    (r"\(its memory limit is (\d+) MB\)", r"(--max-memory \1 MB)"),
 )
 
 
@@ -177,11 +198,14 @@ def cli_words(text: str) -> str:
 
 def _print_json_error(e: CosmopError) -> None:
     """The error as the JSON document of a command run with `--format json`, on stdout."""
+    from .streams import OutputError, silence_stdout
+
     data = {"status": "error", "exit_code": e.exit_code, "errors": [e.to_json()]}
     try:
         print(json.dumps(data, indent=1))
-    except BrokenPipeError:
-        pass
+        sys.stdout.flush()
+    except (BrokenPipeError, OutputError):  # (the error is on stderr already)
+        silence_stdout()
 
 
 def _version(value: bool) -> None:
@@ -257,6 +281,13 @@ def _load(spec: Path, scene: Path | None, consts: list[str] | None = None):
     return loaded
 
 
+def _keep_inputs(program: Any, inputs: list[Path | None], outputs: list[Path | None]) -> None:
+    """Exit 2 if an output would overwrite the spec, one of its imports, or another input."""
+    from .outputs import program_files, refuse_overwriting_inputs
+
+    refuse_overwriting_inputs([*program_files(program), *inputs], outputs)
+
+
 def _parse_bound(text: str | None) -> int | None | str:
     if text is None:
         return None
@@ -282,7 +313,10 @@ MaxTermsOpt = typer.Option(None, "--max-terms", min=1,
 BoundOpt = typer.Option(None, "--bound", "-k",
                         help="bound K (instants 0..K), or `auto` for the smallest with a trace")
 BackendOpt = typer.Option(None, "--backend", "-b", help=backend_help())
-TimeoutOpt = typer.Option(None, "--timeout", help="seconds for the solver (all of a search)")
+TimeoutOpt = typer.Option(None, "--timeout", help="seconds for the whole run, from reading the "
+                          "input to the answer (exit 3 past it)")
+MaxMemoryOpt = typer.Option(None, "--max-memory", min=1, help="stop (exit 3) past this many MB "
+                            "[half of the machine's memory]")
 MinBoundOpt = typer.Option(None, "--min-bound", help="with --bound auto: first K tried [0]")
 MaxBoundOpt = typer.Option(None, "--max-bound", help="with --bound auto: last K tried [100]")
 FormatOpt = typer.Option(Format.text, "--format", "-f", help="text or json")
@@ -315,7 +349,8 @@ def _request(bound: str | None, min_bound: int | None, max_bound: int | None,
 
 @app.command()
 def check(spec: Path = SpecArg, scene: Path | None = SceneOpt,
-          const: list[str] | None = ConstOpt) -> None:
+          const: list[str] | None = ConstOpt, timeout: float | None = TimeoutOpt,
+          max_memory: int | None = MaxMemoryOpt) -> None:
     """Parse and type-check a specification (exit 0 if it is fine, 2 if not)."""
 
     def body() -> int:
@@ -324,7 +359,7 @@ def check(spec: Path = SpecArg, scene: Path | None = SceneOpt,
         print(f"{spec}: ok ({v} variable{'s' * (v != 1)}, {n} constraint{'s' * (n != 1)})")
         return exitcodes.SUCCESS
 
-    guarded(body)
+    guarded(body, timeout=timeout, max_memory=max_memory)
 
 
 @app.command()
@@ -336,6 +371,8 @@ def compile(
     scene: Path | None = SceneOpt,
     const: list[str] | None = ConstOpt,
     max_terms: int | None = MaxTermsOpt,
+    timeout: float | None = TimeoutOpt,
+    max_memory: int | None = MaxMemoryOpt,
 ) -> None:
     """Compile to SMT-LIB2 (set-logic, declarations, assertions, check-sat, get-model)."""
 
@@ -349,6 +386,7 @@ def compile(
                              "one problem per bound it tries (find K with `solve --bound auto`, "
                              "then compile that K)")
         loaded = _load(spec, scene, const)
+        _keep_inputs(loaded.program, [scene], [output])
         text = compile_spec(loaded, bound=k,
                             max_terms=MAX_TERMS if max_terms is None else max_terms)
         if output is None:
@@ -359,7 +397,7 @@ def compile(
             write_text_atomic(output, text)
         return exitcodes.SUCCESS
 
-    guarded(body)
+    guarded(body, timeout=timeout, max_memory=max_memory)
 
 
 @app.command()
@@ -382,6 +420,7 @@ def solve(
         "auto", "--verify", help="check answers: auto (sat; unsat when small), none, sat, all"),
     verify_timeout: float = typer.Option(60.0, "--verify-timeout",
                                          help="seconds per check of an unsat answer"),
+    max_memory: int | None = MaxMemoryOpt,
 ) -> None:
     """Solve within bound K and print the certified trace (and plan, with primitives).
     Exit 0 sat, 1 unsat, 3 unknown or timeout."""
@@ -397,6 +436,7 @@ def solve(
 
         loaded = _load(spec, scene, const)
         program = loaded.program
+        _keep_inputs(program, [scene], [plan_out, plan_plot])
         if (plan_out is not None or plan_plot is not None) and not program.table.primitives:
             flag = "--plan-out" if plan_out is not None else "--plan-plot"
             raise UsageError(f"{flag} needs a plan, and {spec} has no primitives")
@@ -416,7 +456,7 @@ def solve(
             plot_plan(program.scene, result.plan, plan_plot)
         return result.exit_code
 
-    guarded(body, json_errors=fmt is Format.json)
+    guarded(body, json_errors=fmt is Format.json, timeout=timeout, max_memory=max_memory)
 
 
 def _solve_loaded(loaded, request):
@@ -478,6 +518,7 @@ def plot(
     max_bound: int | None = MaxBoundOpt,
     const: list[str] | None = ConstOpt,
     max_terms: int | None = MaxTermsOpt,
+    max_memory: int | None = MaxMemoryOpt,
 ) -> None:
     """Draw the scene and a plan (from --plan, or solved now). Exit 0 drawn, 1 unsat, 3
     unknown."""
@@ -488,6 +529,7 @@ def plot(
         request = _request(bound, min_bound, max_bound, backend, timeout, max_terms)
         loaded = _load(spec, scene, const)
         program = loaded.program
+        _keep_inputs(program, [scene, plan], [output])
         scene_obj = program.scene
         if scene_obj is None:
             from .scene.load import load_scene
@@ -510,7 +552,7 @@ def plot(
         print(output)
         return exitcodes.SUCCESS
 
-    guarded(body)
+    guarded(body, timeout=timeout, max_memory=max_memory)
 
 
 @app.command()
@@ -549,8 +591,9 @@ def run(
     bound: str | None = typer.Option(None, "--bound", "-k",
                                      help="bound K (instants 0..K) [the spec's bound]"),
     backend: str | None = BackendOpt,
-    timeout: float | None = TimeoutOpt,
+    timeout: float | None = typer.Option(None, "--timeout", help="seconds per solver call"),
     const: list[str] | None = ConstOpt,
+    max_memory: int | None = MaxMemoryOpt,
     no_replan: bool = typer.Option(False, "--no-replan", help="stop at the first failed step"),
 ) -> None:
     """Solve (or load) a plan and execute it with the local controllers among people.
@@ -569,6 +612,7 @@ def run(
         scene_obj = load_scene(scene)
         loaded = _load(spec, scene, const)  # checks the spec and the overrides
         program = loaded.program
+        _keep_inputs(program, [scene, plan], [log, plot, animate])
         consts = dict(program.overrides)
         for name, value in RUN_CONSTS.items():
             if name in program.table.consts and name not in consts:
@@ -581,7 +625,7 @@ def run(
         print(summary)
         return code
 
-    guarded(body)
+    guarded(body, max_memory=max_memory)
 
 
 class ExampleName(str, Enum):

@@ -3,7 +3,8 @@
 Parsing and the IR walkers are iterative, but a few passes (expansion of definitions and
 quantifiers) recurse along the formula's depth; on a 512 MiB stack with a high recursion limit
 formulas nested far beyond 100,000 levels are fine. Ctrl-C reaches the main thread, which
-ends every solver subprocess (`procs.kill_all`) before it re-raises.
+ends every solver subprocess (`procs.kill_all`) and stops the pipeline thread before it
+re-raises; the waiting thread also enforces the run's limits (`limits.enforce`).
 """
 
 from __future__ import annotations
@@ -38,13 +39,15 @@ def run_deep(fn: Callable[..., R], *args: Any, **kwargs: Any) -> R:
         worker.start()
     finally:
         threading.stack_size(old_size)
+    from . import limits
+
     try:
         while worker.is_alive():
             worker.join(0.05)
+            limits.enforce(worker)  # the run's --timeout and --max-memory
     except KeyboardInterrupt:
-        from . import procs
-
-        procs.kill_all()
+        # the pipeline stops too (its `finally` blocks remove temporary files), solvers first
+        limits.stop(worker, KeyboardInterrupt)
         raise
     finally:
         # the limit is global: the main thread's normal-sized stack must not run with it

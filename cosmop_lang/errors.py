@@ -108,6 +108,12 @@ class BackendError(CosmopError):
     exit_code = 4
 
 
+class SolverCrash(BackendError):
+    """A solver process died on a signal (a crash, the OOM killer): no answer, exit 3."""
+
+    exit_code = 3
+
+
 class CertificationError(CosmopError):
     """A solver model failed the independent semantic check: a bug, never the user's fault."""
 

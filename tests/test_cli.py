@@ -220,6 +220,10 @@ def test_a_tiny_timeout_on_a_hard_problem_exits_3(spec_file) -> None:
     result = run_cli("solve", path, "--timeout", "0.2", "--format", "json")
     assert result.exit_code == 3
     data = json.loads(result.stdout)
+    if data["status"] == "error":  # --timeout is the whole run's: it may end before solving
+        assert data["exit_code"] == 3
+        assert data["errors"][0]["message"].startswith("timeout: the run took longer than")
+        return
     assert data["status"] == "unknown" and "trace" not in data
 
 
@@ -227,7 +231,8 @@ def test_a_tiny_timeout_in_text_says_unknown(spec_file) -> None:
     path = spec_file(pigeonhole(9), "pigeons.cltl")
     result = run_cli("solve", path, "--timeout", "0.2")
     assert result.exit_code == 3
-    assert result.stdout.startswith("unknown")
+    assert result.stdout.startswith("unknown") or result.stderr.startswith(
+        "error: timeout: the run took longer than --timeout 0.2 s (stopped while ")
 
 
 # ---- as a real process ----

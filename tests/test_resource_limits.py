@@ -89,7 +89,10 @@ def test_timeout_through_a_real_subprocess(backend: str, hard_spec: Path) -> Non
                          capture_output=True, text=True, env=env, timeout=120, check=False)
     took = time.monotonic() - started
     assert run.returncode == 3 and "Traceback" not in run.stderr, run.stderr
-    assert run.stdout.startswith("unknown (timeout)")
+    # --timeout is the whole run's: on a busy machine start-up may use it all before the solver
+    assert run.stdout.startswith("unknown (timeout)") or run.stderr.startswith(
+        f"error: timeout: the run took longer than --timeout {TIMEOUT:g} s (stopped while "), \
+        (run.stdout, run.stderr)
     # start-up of the interpreter and the imports come on top; generous on a busy machine
     assert took <= TIMEOUT + MARGIN + 15
 

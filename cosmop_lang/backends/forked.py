@@ -69,7 +69,7 @@ from typing import Any
 
 from .. import procs
 from ..deep import _STACK_BYTES
-from ..errors import BackendError, CosmopError
+from ..errors import BackendError, CosmopError, SolverCrash
 from .base import CheckResult, Session, Sort, Value
 
 #: sessions run in a child process (tests may turn it off to compare with in-process ones)
@@ -318,6 +318,9 @@ class _Worker:
         self.child.wait()
         if self.child.interrupted:
             raise _Interrupted(self.child.describe())
+        if self.child.signal is not None and not self.child.killed:
+            raise SolverCrash(f"{self.what}: the solver's process died without an answer "
+                              f"({self.child.describe()})")
         raise BackendError(f"{self.what}: the solver's process ended without an answer "
                            f"({self.child.describe()})")
 

@@ -24,7 +24,7 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from .. import procs
+from .. import limits, procs
 from ..errors import BackendError, CosmopError, UsageError
 from .base import Backend, CheckResult, Session, Sort, Value
 from .smtlib_text import bare
@@ -125,6 +125,9 @@ def race(members: list[str], job: tuple, timeout: float | None) -> dict[str, Any
     workers: dict[Any, tuple[str, subprocess.Popen[bytes], Any]] = {}
     outcomes: list[str] = []
     deadline = None if timeout is None else time.monotonic() + timeout + _START_UP
+    run = limits.current()
+    if run is not None and run.deadline is not None:  # the whole run's --timeout comes first
+        deadline = run.deadline if deadline is None else min(deadline, run.deadline)
     try:
         for name in members:
             process, errors = _start_worker(name, job)

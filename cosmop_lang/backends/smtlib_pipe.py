@@ -14,6 +14,7 @@ import queue
 import re
 import shlex
 import shutil
+import signal
 import subprocess
 import sysconfig
 import threading
@@ -24,7 +25,7 @@ from collections.abc import Sequence
 from functools import cache
 from typing import BinaryIO
 
-from ..errors import BackendError, UsageError
+from ..errors import BackendError, SolverCrash, UsageError
 from .base import Backend, CheckResult, Session, Sort, Value
 from .sexpr import SexprReader, parse, string_contents, to_value
 from .smtlib_text import bare, declarations_text, quoted
@@ -36,6 +37,16 @@ _IGNORED = ("success", "unsupported")
 _VERSION_NUMBER = re.compile(r"\d+(?:\.\d+)+[^\s,;)]*")
 #: longest a blocking read waits before looking at signals (a Ctrl-C) again, in seconds
 _WAKE_UP = 0.2
+_EXITED = "the solver exited"
+_STOPPED_READING = "the solver stopped reading its input"
+
+
+def signal_name(number: int) -> str:
+    """`SIGSEGV` for 11, and so on."""
+    try:
+        return signal.Signals(number).name
+    except ValueError:
+        return f"signal {number}"
 
 
 def find_program(program: str) -> str | None:
@@ -116,6 +127,8 @@ class PipeSession(Session):
         self._finalizer: weakref.finalize | None = None
         self._last: str | None = None
         self._assumed: dict[str, str] = {}
+        #: why the last check had no answer when its solver died on a signal
+        self.crashed: str | None = None
         #: the thread writing the last long `add`, so the solver parses while we go on
         self._writer: threading.Thread | None = None
         self._write_failed = False
@@ -178,7 +191,7 @@ class PipeSession(Session):
             self._writer = None
         if self._write_failed:
             self._write_failed = False
-            self._fail("the solver stopped reading its input")
+            self._fail(_STOPPED_READING)
 
     def _write(self, text: str) -> None:
         self._join_writer()
@@ -187,7 +200,7 @@ class PipeSession(Session):
             self._process.stdin.write(text.encode())
             self._process.stdin.flush()
         except (BrokenPipeError, OSError):
-            self._fail("the solver stopped reading its input")
+            self._fail(_STOPPED_READING)
         except BaseException:
             self._kill()
             raise
@@ -206,7 +219,7 @@ class PipeSession(Session):
             except queue.Empty:
                 continue
             if line is None:
-                self._fail("the solver exited")
+                self._fail(_EXITED)
             if self._between_answers() and self._diagnostic(line):
                 continue  # a line about the solver's work, between answers: not an answer
             self._reader.feed(line)
@@ -244,12 +257,21 @@ class PipeSession(Session):
             raise
 
     def _fail(self, what: str) -> None:
-        code = self._process.poll() if self._process is not None else None
+        process = self._process
+        code = process.poll() if process is not None else None
+        if process is not None and code is None and what in (_EXITED, _STOPPED_READING):
+            try:  # its output has ended: it is exiting, give it a moment to say how
+                code = process.wait(timeout=1.0)
+            except subprocess.TimeoutExpired:
+                pass
         pieces = (self._reader.pending().strip(), " ".join(self._errors).strip())
         said = " ".join(piece for piece in pieces if piece)
         self._kill()
+        said = f": {said[:2000]}" if said else ""
+        if code is not None and code < 0:
+            raise SolverCrash(f"{self._name}: the solver died on {signal_name(-code)}{said}")
         detail = f" (exit code {code})" if code is not None else ""
-        raise BackendError(f"{self._name}: {what}{detail}" + (f": {said[:2000]}" if said else ""))
+        raise BackendError(f"{self._name}: {what}{detail}{said}")
 
     # -- the session ---------------------------------------------------------------------
 
@@ -267,17 +289,22 @@ class PipeSession(Session):
     def check(self, assumptions: Sequence[str] = (), timeout: float | None = None) -> CheckResult:
         self._last = None
         self._assumed = {bare(a): a for a in assumptions}
-        self._ensure_started()
-        if assumptions:
-            self._write(f"(check-sat-assuming ({' '.join(quoted(a) for a in assumptions)}))\n")
-        else:
-            self._write("(check-sat)\n")
-        deadline = None if timeout is None else time.monotonic() + timeout
+        self.crashed = None
         try:
+            self._ensure_started()
+            if assumptions:
+                self._write(f"(check-sat-assuming ({' '.join(map(quoted, assumptions))}))\n")
+            else:
+                self._write("(check-sat)\n")
+            deadline = None if timeout is None else time.monotonic() + timeout
             answer = self._answer(deadline)
         except TimeoutError:
             self._kill()
             return CheckResult("unknown", "timeout")
+        except SolverCrash as crash:
+            # no answer, not a bug of ours: unknown, saying which solver died on what signal
+            self.crashed = crash.message
+            return CheckResult("unknown", crash.message)
         if answer not in _STATUSES:
             self._fail(f"expected sat, unsat or unknown, got {answer[:200]!r}")
         self._last = answer

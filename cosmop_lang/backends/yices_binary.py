@@ -11,12 +11,16 @@ shares the pipe with its answers, so the lines of a check come before its answer
 reaches `BRANCH_AND_BOUND_ROUNDS` rounds is stopped there and answered by z3 instead (and so is
 the rest of the session). The count depends only on what was sent, never on timing, so the
 same input gets the same answer and model on every run.
+
+A yices-smt2 that dies on a signal (it crashes on some huge problems) is rescued the same way,
+in every logic: the check is rerun on z3, with a note on stderr.
 """
 
 from __future__ import annotations
 
 import os
 import re
+import sys
 import sysconfig
 import time
 from collections.abc import Sequence
@@ -79,14 +83,16 @@ class YicesBackend(SmtLibBackend):
         return yices_smt2_path()
 
     def open(self, logic: str) -> Session:
-        if logic not in _INTEGER_LOGICS:
-            return super().open(logic)
+        if logic not in self.logics:
+            return super().open(logic)  # (refuses it)
         from .registry import get_backend
 
         rescue = get_backend(RESCUE_BACKEND)
         path = self.executable()
         if path is None or not rescue.is_installed():
-            return super().open(logic)  # (nothing to hand a runaway check to: yices goes on)
+            return super().open(logic)  # (nothing to hand a check to: yices goes on)
+        if logic not in _INTEGER_LOGICS:  # no branch and bound to count; a crash is rescued
+            return WatchedYicesSession([path, *self.argv[1:]], logic, self.name, rescue, None)
         return WatchedYicesSession([path, *self.argv[1:], "--verbosity=3"], logic, self.name,
                                    rescue)
 
@@ -100,8 +106,9 @@ class WatchedYicesSession(PipeSession):
     the rest of the session) to the rescue backend, after sending it everything added so far."""
 
     def __init__(self, argv: list[str], logic: str, name: str, rescue: Backend,
-                 rounds: int = BRANCH_AND_BOUND_ROUNDS) -> None:
-        super().__init__(argv, logic, name, merge_stderr=True)
+                 rounds: int | None = BRANCH_AND_BOUND_ROUNDS) -> None:
+        # (None: no rounds to count, so stderr stays apart from the answers)
+        super().__init__(argv, logic, name, merge_stderr=rounds is not None)
         self._logic = logic
         self._rescue_backend = rescue
         self._limit = rounds
@@ -112,7 +119,7 @@ class WatchedYicesSession(PipeSession):
         self.winner: str | None = None
 
     def _diagnostic(self, line: str) -> bool:
-        if not _PROGRESS.match(line):
+        if self._limit is None or not _PROGRESS.match(line):
             return False
         if line.startswith(_ROUND):
             self._rounds += 1
@@ -132,7 +139,12 @@ class WatchedYicesSession(PipeSession):
             started = time.monotonic()
             self._rounds = 0
             try:
-                return super().check(assumptions, timeout)
+                result = super().check(assumptions, timeout)
+                if self.crashed is None:
+                    return result
+                # yices died on a signal (a crash): the rescue answers instead, and we say so
+                sys.stderr.write(f"note: {self.crashed}; the check is rerun on "
+                                 f"{self._rescue_backend.name}\n")
             except _Diverged:
                 pass  # yices is stopped (`_answer` kills the process on any exception)
             if timeout is not None:

@@ -11,6 +11,7 @@ from __future__ import annotations
 import time
 from typing import Any
 
+from .. import limits
 from ..backends.registry import default_backend, get_backend
 from ..certify.program import certify
 from ..deep import deep
@@ -71,7 +72,7 @@ def fixed_bound(program: Program, request: SolveRequest, backend: str) -> SolveR
         t0 = time.perf_counter()
         session.add([], encoding.invariants(compiled.lowering, K))
         invariants_s = time.perf_counter() - t0
-        answer = session.check((), timeout)
+        answer = session.check((), limits.cap(timeout))  # (the run's --timeout too)
         model = session.values(problem.declarations) if answer.status == "sat" else {}
     solve_s = time.perf_counter() - start - invariants_s
     result = SolveResult(answer.status, K, backend, answer.winner or "", answer.reason,
@@ -108,7 +109,7 @@ def smallest_bound(program: Program, request: SolveRequest, backend: str) -> Sol
             selector = encoding.add_bound(session, K, reach_upto=high)
             t1 = time.perf_counter()
             left = None if deadline is None else max(0.001, deadline - t1)
-            answer = session.check([selector], left)
+            answer = session.check([selector], limits.cap(left))  # (the run's --timeout too)
             t2 = time.perf_counter()
             compile_s += t1 - t0
             solve_s += t2 - t1

@@ -502,8 +502,10 @@ def run_bench(tables: list[str], backends: list[str], runs: int, out_dir: Path,
         doc["machine"]["loadavg_end"] = [round(x, 2) for x in os.getloadavg()]
     except OSError:
         pass
-    (out_dir / "bench.json").write_text(json.dumps(doc, indent=1) + "\n", encoding="utf-8")
-    (out_dir / "bench.md").write_text(markdown(doc), encoding="utf-8")
+    from ..outputs import write_text_atomic
+
+    write_text_atomic(out_dir / "bench.json", json.dumps(doc, indent=1) + "\n")
+    write_text_atomic(out_dir / "bench.md", markdown(doc))
     if plot:
         written = plot_bench(doc, out_dir / "bench.png")
         if written is not None:
@@ -750,7 +752,13 @@ def plot_bench(doc: dict[str, Any], out_path: Path) -> Path | None:
                  "dotted) vs the paper (dashed)", fontsize=10)
     fig.tight_layout()
     out_path = Path(out_path)
-    fig.savefig(out_path, dpi=110)
+    import io
+
+    from ..outputs import write_bytes_atomic
+
+    picture = io.BytesIO()
+    fig.savefig(picture, format="png", dpi=110)
+    write_bytes_atomic(out_path, picture.getvalue())
     return out_path
 
 
@@ -812,7 +820,9 @@ def render(json_path: Path, out_dir: Path | None = None, plot: bool = True) -> d
     doc = json.loads(json_path.read_text(encoding="utf-8"))
     out = Path(out_dir) if out_dir is not None else json_path.parent
     out.mkdir(parents=True, exist_ok=True)
-    (out / "bench.md").write_text(markdown(doc), encoding="utf-8")
+    from ..outputs import write_text_atomic
+
+    write_text_atomic(out / "bench.md", markdown(doc))
     if plot:
         written = plot_bench(doc, out / "bench.png")
         if written is not None:

@@ -13,7 +13,7 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from ..errors import FileError, UsageError
+from ..errors import UsageError
 from ..scene.model import Door, Obstacle, Scene
 
 if TYPE_CHECKING:
@@ -391,9 +391,12 @@ def _save(fig: Figure, out: Path) -> Path:
     fig.tight_layout()
     rc = {"svg.fonttype": "none", "svg.hashsalt": "cosmop-lang"}
     metadata = {"Date": None} if fmt == "svg" else None
-    try:
-        with matplotlib.rc_context(rc):
-            fig.savefig(out, format=fmt, dpi=130, metadata=metadata, bbox_inches="tight")
-    except OSError as e:
-        raise FileError(f"cannot write picture: {e.strerror or e}", path=str(out)) from None
+    import io
+
+    from ..outputs import write_bytes_atomic
+
+    picture = io.BytesIO()
+    with matplotlib.rc_context(rc):
+        fig.savefig(picture, format=fmt, dpi=130, metadata=metadata, bbox_inches="tight")
+    write_bytes_atomic(out, picture.getvalue())
     return out

@@ -102,5 +102,19 @@ def animate_run(
         return [robot, trail, title, *objects.values(), *people]
 
     anim = animation.FuncAnimation(fig, draw, frames=len(frames), blit=False)
-    anim.save(str(out), writer=animation.PillowWriter(fps=fps))
+    from ..outputs import atomic_path, cannot_write, write_bytes_atomic
+
+    with atomic_path(out) as tmp:
+        try:
+            if tmp is not None:
+                anim.save(str(tmp), writer=animation.PillowWriter(fps=fps))
+            else:  # /dev/null and the like: Pillow needs a file name that says GIF
+                import tempfile
+
+                with tempfile.TemporaryDirectory() as folder:
+                    gif = Path(folder) / "run.gif"
+                    anim.save(str(gif), writer=animation.PillowWriter(fps=fps))
+                    write_bytes_atomic(out, gif.read_bytes())
+        except OSError as e:
+            raise cannot_write(out, e) from None
     return out

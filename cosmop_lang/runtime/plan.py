@@ -155,7 +155,7 @@ def _step(item: Any, scene: Scene, number: int, path: str | None) -> PlanStep:
     if isinstance(k, bool) or not isinstance(k, int):
         raise PlanError(f"{where}: field 'step' must be an integer, not {k!r}", path=path)
     prim = item["primitive"]
-    if prim not in PRIMITIVES:
+    if not isinstance(prim, str) or prim not in PRIMITIVES:  # (a list is not even hashable)
         raise PlanError(
             f"{where}: field 'primitive': unknown primitive {prim!r}",
             path=path,

@@ -19,7 +19,7 @@ from fractions import Fraction
 from pathlib import Path
 from typing import Any
 
-from ..errors import FileError, SceneError
+from ..errors import SceneError
 from ..source import Source
 from .model import Agent, Door, MovingObstacle, Object, Obstacle, Robot, Scene, Workspace
 
@@ -491,10 +491,9 @@ def dump_scene(scene: Scene, path: str | Path, comment: str | None = None) -> No
             hint="scene files end in .toml or .json",
         )
     text = dumps_scene(scene, fmt, comment)
-    try:
-        Path(path).write_text(text, encoding="utf-8")
-    except OSError as e:
-        raise FileError(f"cannot write file: {e.strerror or e}", path=str(path)) from None
+    from ..outputs import write_text_atomic
+
+    write_text_atomic(path, text)
 
 
 def _plain_number(value: Fraction, where: str, name: str) -> int | float:

@@ -161,10 +161,9 @@ def write_rooms_example(rooms: int, size_m: float, out_dir: str | Path) -> list[
     if ROOMS_TASK_TEMPLATE is not None:
         task = out / "task.cltl"
         text = ROOMS_TASK_TEMPLATE.format(**rooms_task_fields(rooms, size_m))
-        try:
-            task.write_text(text, encoding="utf-8")
-        except OSError as e:
-            raise FileError(f"cannot write file: {e.strerror or e}", path=str(task)) from None
+        from ..outputs import write_text_atomic
+
+        write_text_atomic(task, text)
         written.append(task)
     return written
 
