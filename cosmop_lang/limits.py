@@ -19,6 +19,7 @@ half of the machine's physical memory.
 from __future__ import annotations
 
 import contextlib
+import ctypes  # (at import: loading libffi later may fail under the memory limit)
 import os
 import resource
 import sys
@@ -186,8 +187,6 @@ def stop(worker: threading.Thread, exc: type[BaseException] = _Stop) -> None:
     while _running(worker) and time.monotonic() < end:
         time.sleep(0.01)
     if _running(worker):
-        import ctypes  # (only here: it costs start-up time)
-
         ctypes.pythonapi.PyThreadState_SetAsyncExc(ctypes.c_ulong(worker.ident),
                                                    ctypes.py_object(exc))
     end = time.monotonic() + UNWIND
