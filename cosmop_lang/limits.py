@@ -186,11 +186,14 @@ def stop(worker: threading.Thread, exc: type[BaseException] = _Stop) -> None:
     end = time.monotonic() + SETTLE
     while _running(worker) and time.monotonic() < end:
         time.sleep(0.01)
-    if _running(worker):
-        ctypes.pythonapi.PyThreadState_SetAsyncExc(ctypes.c_ulong(worker.ident),
-                                                   ctypes.py_object(exc))
+    # the worker, and any pipeline thread it started in turn (a nested `run_deep`)
+    pipeline = [t for t in threading.enumerate() if t is worker or t.name == worker.name]
+    for thread in pipeline:
+        if _running(thread) and thread is not threading.current_thread():
+            ctypes.pythonapi.PyThreadState_SetAsyncExc(ctypes.c_ulong(thread.ident),
+                                                       ctypes.py_object(exc))
     end = time.monotonic() + UNWIND
-    while _running(worker) and time.monotonic() < end:
+    while any(_running(t) for t in pipeline) and time.monotonic() < end:
         time.sleep(0.01)
 
 
