@@ -607,6 +607,7 @@ def run(
     plan_latency: float = typer.Option(
         0.0, "--plan-latency", help="seconds the world moves on while each replan is made"
     ),
+    fmt: Format = FormatOpt,
 ) -> None:
     """Solve (or load) a plan and execute it with the local controllers among people.
     Exit 0 completed safely, 1 no plan, 2 bad input, 3 unknown, 5 incomplete or unsafe."""
@@ -629,16 +630,21 @@ def run(
         for name, value in RUN_CONSTS.items():
             if name in program.table.consts and name not in consts:
                 consts[name] = value
-        code, summary = run_command(
+        code, summary, document = run_command(
             loaded.source, scene_obj, plan_path=plan, consts=consts, bound=k,  # type: ignore[arg-type]
             backend=backend, timeout=timeout, humans=humans, seed=seed,
             limits=parse_limit_args(limit or []), log_path=log, plot_path=plot,
             animate_path=animate, replan=not no_replan, declared=dict(program.constants),
             crowd=people, max_time=max_time, plan_latency=plan_latency)
-        print(summary)
+        if fmt is Format.json:
+            from .model.trace import dumps
+
+            print(dumps(document, indent=1))
+        else:
+            print(summary)
         return code
 
-    guarded(body, max_memory=max_memory)
+    guarded(body, json_errors=fmt is Format.json, max_memory=max_memory)
 
 
 class ExampleName(str, Enum):

@@ -329,8 +329,8 @@ def run_command(spec: Source, scene: Scene, *, plan_path: Path | None, consts: d
                 seed: int, limits: dict[str, str], log_path: Path | None,
                 plot_path: Path | None, animate_path: Path | None, replan: bool = True,
                 declared: dict[str, Fraction | None] | None = None, crowd: str = "reactive",
-                max_time: float | None = None, plan_latency: float = 0.0) -> tuple[int, str]:
-    """The whole `run`: returns (exit code, summary text).
+                max_time: float | None = None, plan_latency: float = 0.0) -> tuple[int, str, dict[str, Any]]:
+    """The whole `run`: returns (exit code, summary text, the summary as a JSON document).
 
     `declared` holds the constants as the user's spec and `--const`s set them (before the
     run's own `RUN_CONSTS`): a plan file solved with less clearance than the run plans with is
@@ -370,8 +370,11 @@ def run_command(spec: Source, scene: Scene, *, plan_path: Path | None, consts: d
         outcome = solve(program, SolveRequest(bound=K, backend=backend, timeout=timeout))
         if outcome.plan is None:
             if outcome.status == "sat":
-                return exitcodes.INPUT_ERROR, "the spec has no primitives: no plan to run"
-            return outcome.exit_code, f"{outcome.status}: no plan within bound {K}; nothing to run"
+                return exitcodes.INPUT_ERROR, "the spec has no primitives: no plan to run", \
+                    {"status": "no plan", "exit_code": exitcodes.INPUT_ERROR, "notes": notes}
+            return outcome.exit_code, f"{outcome.status}: no plan within bound {K}; nothing to run", \
+                {"status": outcome.status, "exit_code": outcome.exit_code, "bound": K,
+                 "notes": notes}
         steps = list(outcome.plan)
     replanner = CompilerReplanner(spec, scene, consts, K, backend, timeout) if replan else None
     result = run_plan(scene, steps, humans=humans, seed=seed, limits=limits, replan=replanner,
@@ -410,4 +413,10 @@ def run_command(spec: Source, scene: Scene, *, plan_path: Path | None, consts: d
         if path is not None:
             lines.append(f"wrote {what}: {path}")
     code = exitcodes.SUCCESS if result.completed and result.safe else exitcodes.RUN_FAILED
-    return code, "\n".join(lines)
+    document = {"status": "completed" if result.completed else "not completed",
+                "exit_code": code, "steps_done": result.steps_done,
+                "steps_total": result.steps_total, **result.counts(),
+                "message": result.message, "notes": notes,
+                "wrote": {what: str(path) for what, path in (("plot", plot_path),
+                          ("animation", animate_path), ("log", log_path)) if path is not None}}
+    return code, "\n".join(lines), document

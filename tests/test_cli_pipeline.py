@@ -126,3 +126,18 @@ def test_the_readme_flow_solve_plan_out_then_run_plan_completes(tmp_path: Path) 
     assert json.loads(plan.read_text())["consts"] == {"clearance": 100}
     ran = run_cli("run", task, "--scene", scene, "--plan", plan)
     assert ran.exit_code == 0 and "note:" not in ran.stdout
+
+
+def test_run_with_format_json_prints_its_summary_as_a_document(tmp_path: Path) -> None:
+    from cosmop_lang.examples import write_cleanup
+
+    write_cleanup(tmp_path / "cleanup")
+    task, scene = tmp_path / "cleanup" / "task.cltl", tmp_path / "cleanup" / "scene.toml"
+    result = run_cli("run", task, "--scene", scene, "--format", "json")
+    assert result.exit_code == 0, result.stderr
+    doc = json.loads(result.stdout)
+    assert doc["status"] == "completed" and doc["exit_code"] == 0
+    assert doc["steps_done"] == doc["steps_total"] == 24
+    assert doc["robot_at_fault"] == 0 and doc["violations"] == 0
+    bad = run_cli("run", tmp_path / "nope.cltl", "--scene", scene, "--format", "json")
+    assert bad.exit_code == 2 and json.loads(bad.stdout)["status"] == "error"
