@@ -28,7 +28,7 @@ benchmarks/import_graph.py):
   commands: run, compiler, api, lsp
   campaigns: campaign
   package: __init__
-  interface: cli
+  interface: cli_guard, cli_options, cli
 """
 
 from typing import Any

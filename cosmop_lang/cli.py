@@ -1,47 +1,23 @@
-"""`cosmopc`: a thin typer CLI over the library; `Outcome` owns the exit-code policy.
+"""`cosmopc`: a thin typer CLI over the library: option parsing, one call into the library,
+rendering.
 
-Results go to stdout, diagnostics to stderr. Every command runs inside `guarded`, the one place
-where a `CosmopError` is rendered and turned into an exit code, and where anything unexpected
-becomes "internal error" (exit 4) without a traceback (set COSMOP_DEBUG=1 to see one).
+Results go to stdout, diagnostics to stderr. Every command body runs inside `guarded`
+(`cli_guard`: errors rendered, exit codes, signals, limits); the shared options and the spec
+loading are in `cli_options`.
 """
 
 from __future__ import annotations
 
-import os
 import signal
 import sys
-import threading
-from typing import Any
 
 from . import exitcodes
-
-
-def _interrupted_while_starting(signum: int, frame: Any) -> None:
-    """Ctrl-C or SIGTERM before a command body runs (or after it): no solver yet, exit 3."""
-    sys.stderr.write("cosmopc: interrupted\n")
-    raise SystemExit(exitcodes.UNKNOWN)
-
-
-def _catch_start_up_signals() -> dict[int, Any]:
-    """Make SIGINT/SIGTERM end cosmopc with `cosmopc: interrupted`, exit 3, instead of a
-    KeyboardInterrupt traceback (or typer's silent 130); `guarded` takes over for the body.
-
-    Only where the handlers are still Python's defaults and only in the main thread, so an
-    application that imports this module keeps its own. Returns the handlers replaced.
-    """
-    if threading.current_thread() is not threading.main_thread():
-        return {}
-    defaults = {signal.SIGINT: signal.default_int_handler, signal.SIGTERM: signal.SIG_DFL}
-    replaced = {}
-    for sig, default in defaults.items():
-        if signal.getsignal(sig) is default:
-            replaced[sig] = signal.signal(sig, _interrupted_while_starting)
-    return replaced
-
+from .cli_guard import catch_start_up_signals, run_guarded
+from .cli_guard import err as _err
 
 # importing typer and the commands is most of cosmopc's start-up: a Ctrl-C then must be as
 # clean as later (the handlers are put back at the end of this module; `main` sets them again)
-_IMPORT_HANDLERS = _catch_start_up_signals()
+_IMPORT_HANDLERS = catch_start_up_signals()
 
 import json
 from collections.abc import Callable
@@ -50,8 +26,26 @@ from pathlib import Path
 
 import typer
 
-from .backend_names import backend_help
-from .errors import CosmopError, UsageError
+from .cli_options import (  # the shared options and helpers of every command
+    BackendOpt,
+    BoundOpt,
+    ConstOpt,
+    Format,
+    FormatOpt,
+    MaxBoundOpt,
+    MaxMemoryOpt,
+    MaxTermsOpt,
+    MinBoundOpt,
+    SceneOpt,
+    SpecArg,
+    TimeoutOpt,
+    _check_timeout,
+    _keep_inputs,
+    _load,
+    _parse_bound,
+    _request,
+)
+from .errors import UsageError
 
 app = typer.Typer(
     add_completion=False,
@@ -68,144 +62,10 @@ app = typer.Typer(
 )
 
 
-class Outcome:
-    """The exit-code policy of every command (the table in `cosmop_lang.exitcodes`):
-
-    0 sat / success; 1 unsat (no trace or plan within the bound); 2 usage or input error;
-    3 unknown, timeout or resource limit; 4 internal error or certification failure;
-    5 `run` did not complete or recorded a safety violation.
-    """
-
-    @staticmethod
-    def for_error(err: BaseException) -> int:
-        if isinstance(err, CosmopError):
-            return err.exit_code
-        if isinstance(err, (KeyboardInterrupt, MemoryError)):
-            return exitcodes.UNKNOWN
-        return exitcodes.INTERNAL
-
-
-def _err(text: str) -> None:
-    from .streams import write_stderr
-
-    write_stderr(text.rstrip("\n") + "\n")
-
-
 def guarded(fn: Callable[[], int], json_errors: bool = False, *, timeout: float | None = None,
             max_memory: int | None = None) -> None:
-    """Run a command body within the run's limits (`--timeout` from reading the input to the
-    answer, `--max-memory`); render errors (with `json_errors`, also as a JSON document on
-    stdout); exit with the policy's code."""
-    from . import limits
-    from .streams import standard_streams
-    from .syntax.numbers import long_int_text
-
-    if timeout is not None and not timeout > 0:
-        _err(f"error: --timeout must be a positive number of seconds, not {timeout}")
-        raise typer.Exit(exitcodes.INPUT_ERROR)
-    memory = limits.default_memory_mb() if max_memory is None else max_memory
-    with standard_streams(), long_int_text(), limits.run_limits(timeout, memory):
-        code = _run_and_render(fn, json_errors)
-    raise typer.Exit(code)
-
-
-def _run_and_render(fn: Callable[[], int], json_errors: bool = False) -> int:
-    """The body's exit code, or that of what it raised, rendered on stderr."""
-    from .deep import run_deep
-    from .streams import OutputError, flush_stdout, silence_stdout, wrote_stdout
-
-    def on_term(signum: int, frame: Any) -> None:
-        raise KeyboardInterrupt
-
-    # during the body, both signals are a KeyboardInterrupt, handled below; before and after
-    # it (and while an error is shown) the handlers of `main` are in force
-    previous = signal.signal(signal.SIGTERM, on_term)
-    previous_int = signal.signal(signal.SIGINT, signal.default_int_handler)
-    try:
-        try:
-            code = run_deep(fn)
-            flush_stdout()  # a full disk or a closed stdout is reported while it can be
-            return code
-        finally:
-            signal.signal(signal.SIGTERM, previous)
-            signal.signal(signal.SIGINT, previous_int)
-    except OutputError as e:  # stdout is full or closed: exit 2, and the exit flush is quiet
-        silence_stdout()
-        _err(str(e))
-        return e.exit_code
-    except CosmopError as e:
-        _err(cli_words(str(e)))
-        if json_errors and not wrote_stdout():  # (one document: not after the answer)
-            _print_json_error(e)
-        return Outcome.for_error(e)
-    except BrokenPipeError:
-        # the reader of stdout went away (`| head`): stop quietly
-        devnull = os.open(os.devnull, os.O_WRONLY)
-        os.dup2(devnull, sys.stdout.fileno())
-        return exitcodes.SUCCESS
-    except KeyboardInterrupt:
-        from . import procs
-
-        procs.kill_all()
-        _err("cosmopc: interrupted")
-        return exitcodes.UNKNOWN
-    except MemoryError as e:
-        from .limits import memory_error
-
-        _err(cli_words(str(memory_error(e))))
-        return exitcodes.UNKNOWN
-    except RecursionError:
-        _err("internal error: recursion too deep; please report this input")
-        return exitcodes.INTERNAL
-    except Exception as e:
-        if os.environ.get("COSMOP_DEBUG"):
-            raise
-        if isinstance(e, ValueError) and "integer string conversion" in str(e):
-            # the encoding multiplies the spec's numbers: one past what Python converts
-            _err(f"error: a number in the encoding has more than "
-                 f"{sys.get_int_max_str_digits()} digits (resource limit)")
-            return exitcodes.UNKNOWN
-        _err(f"internal error: {type(e).__name__}: {e}\n(this is a bug in cosmop-lang; "
-             "set COSMOP_DEBUG=1 for a traceback and report it)")
-        return exitcodes.INTERNAL
-
-
-#: library words for the caller's settings -> the flags that set them (the CLI's own words)
-_FLAG_WORDS = (
-    (r"\(`bound=K`\)", "with --bound K"),
-    (r"`max_terms=N`", "--max-terms N"),
-    (r"`scene=FILE`", "--scene FILE"),
-    (r"cannot override the constant `([^`]*)`: ", r"--const \1: "),
-    (r"min_bound and max_bound apply to bound='auto' only",
-     "--min-bound and --max-bound apply to --bound auto only"),
-    (r"the search's first bound (\d+) is above its last (\d+)",
-     r"--min-bound \1 is above --max-bound \2"),
-    (r"^error: the timeout must be", "error: --timeout must be"),
-    (r"its time limit of (\S+) s", r"--timeout \1 s"),
-    (r"its memory limit of (\d+) MB", r"--max-memory \1 MB"),
-    (r"\(its memory limit is (\d+) MB\)", r"(--max-memory \1 MB)"),
-)
-
-
-def cli_words(text: str) -> str:
-    """A library message as the CLI says it: the flags named instead of the API's settings."""
-    import re
-
-    for pattern, flag in _FLAG_WORDS:
-        text = re.sub(pattern, flag, text, flags=re.M)
-    return text
-
-
-def _print_json_error(e: CosmopError) -> None:
-    """The error as the JSON document of a command run with `--format json`, on stdout."""
-    from .streams import OutputError, silence_stdout
-
-    data = {"status": "error", "exit_code": e.exit_code, "errors": [e.to_json()]}
-    try:
-        print(json.dumps(data, indent=1))
-        sys.stdout.flush()
-    except (BrokenPipeError, OutputError):  # (the error is on stderr already)
-        silence_stdout()
+    """Run a command body (`cli_guard.run_guarded`) and exit with its code."""
+    raise typer.Exit(run_guarded(fn, json_errors, timeout=timeout, max_memory=max_memory))
 
 
 def _version(value: bool) -> None:
@@ -222,129 +82,6 @@ def _main_options(
                                  help="print the version and exit"),
 ) -> None:
     """cosmopc: compile CLTLB(D) task specifications to bounded SMT problems and plans."""
-
-
-# ---- shared options ----
-class Format(str, Enum):
-    text = "text"
-    json = "json"
-
-
-def _spec_source(spec: Path):
-    """The spec file, or standard input for `-`."""
-    from .source import Source
-
-    if str(spec) == "-":
-        return Source("<stdin>", sys.stdin.read())
-    return Source.from_file(spec)
-
-
-def _const_values(consts: list[str] | None) -> dict[str, Any]:
-    from fractions import Fraction
-
-    from .syntax.numbers import NumberTooLarge, parse_exact
-
-    values: dict[str, Fraction] = {}
-    for item in consts or []:
-        name, sep, text = item.partition("=")
-        try:
-            if not sep:
-                raise ValueError
-            values[name.strip()] = parse_exact(text)
-        except NumberTooLarge as e:
-            raise UsageError(f"--const {name.strip()}: {e}") from None
-        except ValueError:
-            raise UsageError(f"--const takes NAME=NUMBER, not {item!r}") from None
-    return values
-
-
-def _load(spec: Path, scene: Path | None, consts: list[str] | None = None):
-    """The loaded program (`api.Loaded`) of the command's spec, scene and `--const`s."""
-    from .api import load
-
-    source = _spec_source(spec)
-    given = scene
-    if scene is None and str(spec) != "-":
-        # the scene-finding rule (scene.locate): a `// scene:` comment, a cosmop.toml beside it
-        from .scene.locate import locate_scene
-
-        found = locate_scene(spec, source.text)
-        scene = found.path if found is not None else None
-    scene_obj = None
-    if scene is not None:
-        from .scene.load import load_scene
-
-        scene_obj = load_scene(scene)
-    loaded = load(source, scene=scene_obj, consts=_const_values(consts))
-    if given is not None and not loaded.program.table.scenes:
-        _err(f"warning: --scene {scene} is ignored: {spec} declares no scene")
-    return loaded
-
-
-def _keep_inputs(program: Any, inputs: list[Path | None], outputs: list[Path | None]) -> None:
-    """Exit 2 if an output would overwrite the spec, one of its imports, or another input."""
-    from .outputs import program_files, refuse_overwriting_inputs
-
-    refuse_overwriting_inputs([*program_files(program), *inputs], outputs)
-
-
-def _parse_bound(text: str | None) -> int | None | str:
-    if text is None:
-        return None
-    if text == "auto":
-        return "auto"
-    try:
-        return int(text)
-    except ValueError:
-        raise UsageError(f"--bound takes a whole number or `auto`, not {text!r}") from None
-
-
-def _check_timeout(timeout: float | None) -> None:
-    if timeout is not None and not timeout > 0:
-        raise UsageError(f"--timeout must be a positive number of seconds, not {timeout}")
-
-
-SpecArg = typer.Argument(..., help="the .cltl specification (`-`: read it from stdin)",
-                         show_default=False, metavar="SPEC")
-SceneOpt = typer.Option(None, "--scene", help="scene file (TOML or JSON) the spec takes")
-ConstOpt = typer.Option(None, "--const", help="override a constant: NAME=NUMBER (repeatable)")
-MaxTermsOpt = typer.Option(None, "--max-terms", min=1,
-                           help="fail early (exit 3) past this many SMT terms [20,000,000]")
-BoundOpt = typer.Option(None, "--bound", "-k",
-                        help="bound K (instants 0..K), or `auto` for the smallest with a trace")
-BackendOpt = typer.Option(None, "--backend", "-b", help=backend_help())
-TimeoutOpt = typer.Option(None, "--timeout", help="seconds for the whole run, from reading the "
-                          "input to the answer (exit 3 past it)")
-MaxMemoryOpt = typer.Option(None, "--max-memory", min=1, help="stop (exit 3) past this many MB "
-                            "[half of the machine's memory]")
-MinBoundOpt = typer.Option(None, "--min-bound", help="with --bound auto: first K tried [0]")
-MaxBoundOpt = typer.Option(None, "--max-bound", help="with --bound auto: last K tried [100]")
-FormatOpt = typer.Option(Format.text, "--format", "-f", help="text or json")
-
-
-def _request(bound: str | None, min_bound: int | None, max_bound: int | None,
-             backend: str | None, timeout: float | None, max_terms: int | None,
-             explain: bool = False, verify: str = "sat", verify_timeout: float = 60.0):
-    """The solve request of the shared solve options (checked before anything is solved)."""
-    from .api import request_for
-    from .pipeline.encoding import MAX_TERMS
-
-    _check_timeout(timeout)
-    k = _parse_bound(bound)
-    if k == "auto" and min_bound is not None and max_bound is not None and min_bound > max_bound:
-        raise UsageError(f"--min-bound {min_bound} is above --max-bound {max_bound}")
-    if k != "auto" and (min_bound is not None or max_bound is not None):
-        _err("warning: --min-bound and --max-bound apply to --bound auto only: ignored")
-        min_bound = max_bound = None
-    if verify not in ("auto", "none", "sat", "all"):
-        raise UsageError(f"--verify takes auto, none, sat or all, not {verify!r}")
-    if not verify_timeout > 0:
-        raise UsageError("--verify-timeout must be a positive number of seconds, not "
-                         f"{verify_timeout}")
-    return request_for(k, min_bound=min_bound, max_bound=max_bound, backend=backend,
-                       timeout=timeout, explain=explain,
-                       max_terms=MAX_TERMS if max_terms is None else max_terms,
-                       verify=verify, verify_timeout=verify_timeout)
 
 
 @app.command()
@@ -426,7 +163,6 @@ def solve(
     Exit 0 sat, 1 unsat, 3 unknown or timeout."""
 
     def body() -> int:
-        from .api import solve as solve_spec
 
         request = _request(bound, min_bound, max_bound, backend, timeout, max_terms, explain,
                            verify, verify_timeout)
@@ -789,7 +525,7 @@ if __name__ != "__main__":  # imported, not run: give the importer its handlers 
 def main() -> None:
     """Console-script entry point: every way out, Ctrl-C at any moment included, is an exit code
     of the table and never a traceback."""
-    _catch_start_up_signals()
+    catch_start_up_signals()
     try:
         app()
     except KeyboardInterrupt:  # one that got past `guarded` and the start-up handlers
