@@ -21,7 +21,8 @@ _LIVE: dict[Any, bool] = {}
 
 
 def register(proc: Any, *, group: bool = False) -> None:
-    """Track a `subprocess.Popen` or `multiprocessing.Process` (and its group if `group`)."""
+    """Track a `subprocess.Popen` or `multiprocessing.Process` (and its group if `group`), or an
+    in-process solver with an `interrupt()` method (z3's sessions: a stop interrupts them)."""
     with _LOCK:
         _LIVE[proc] = group
 
@@ -44,7 +45,9 @@ def kill_all() -> None:
                     os.killpg(proc.pid, signal.SIGKILL)
                 except (ProcessLookupError, PermissionError):
                     pass
-            if isinstance(proc, subprocess.Popen):
+            if hasattr(proc, "interrupt"):  # an in-process solver: it answers `unknown` soon
+                proc.interrupt()
+            elif isinstance(proc, subprocess.Popen):
                 if proc.poll() is None:
                     proc.kill()
                     proc.wait(timeout=5)

@@ -52,7 +52,10 @@ def test_timeout_10_on_bound_100000_exits_3_in_about_12_s(huge_bound: Path) -> N
     result = run_cli("solve", huge_bound, "--timeout", "10")
     took = time.monotonic() - started
     assert result.exit_code == 3, (result.stdout, result.stderr)
-    match = STOPPED.match(result.stderr.strip())
+    *notes, last = result.stderr.strip().splitlines()
+    # yices may crash on this problem: the rescue on z3 is said first, and interrupted in time
+    assert all(n.startswith("note: yices: ") for n in notes), result.stderr
+    match = STOPPED.match(last)
     assert match, result.stderr
     assert match["stage"] in ("lowering", "printing", "solving")
     assert took < 10 + 3, f"{took:.1f} s"

@@ -73,6 +73,15 @@ class Z3Session(Session):
         self._by_bare: dict[str, str] = {}
         self._last: str | None = None
         self._assumed: dict[str, str] = {}
+        from .. import procs
+
+        procs.register(self)  # Ctrl-C and the run's limits interrupt z3 inside its C code
+
+    def interrupt(self) -> None:
+        """Make z3 stop what it is doing (a check answers `unknown`); safe from any thread."""
+        ctx = self._ctx
+        if ctx is not None:
+            ctx.interrupt()
 
     def add(self, declarations: Sequence[tuple[str, Sort]], commands: str) -> None:
         z3 = self._z3
@@ -127,6 +136,9 @@ class Z3Session(Session):
         return [self._assumed.get(str(e), str(e)) for e in self._solver.unsat_core()]
 
     def close(self) -> None:
+        from .. import procs
+
+        procs.unregister(self)
         self._solver = None  # type: ignore[assignment]
         self._consts.clear()
 

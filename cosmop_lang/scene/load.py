@@ -33,7 +33,7 @@ RESERVED: frozenset[str] = frozenset(_KEYWORDS.split())
 
 #: The behaviours a moving obstacle (a person, for the runtime) can follow: those of
 #: `cosmop_lang.runtime.people` (kept apart so that loading a scene needs no numpy).
-BEHAVIOURS: tuple[str, ...] = ("straight", "random", "crossing", "parked")
+BEHAVIOURS: tuple[str, ...] = ("straight", "random", "crossing", "parked", "social")
 
 #: Runtime limits a robot may set: the fields of `cosmop_lang.runtime.RobotLimits`.
 LIMITS: tuple[str, ...] = (
