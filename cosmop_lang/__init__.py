@@ -43,7 +43,7 @@ _EXPORTS = {
     "certify": "compiler", "CompiledProblem": "compiler",
 }
 
-__all__ = sorted([*_EXPORTS, "__version__"])
+__all__ = [*sorted(_EXPORTS), "__version__"]
 
 
 def __getattr__(name: str) -> Any:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 from fractions import Fraction
 from pathlib import Path
 
@@ -27,7 +28,7 @@ def test_solve_from_text_gives_a_certified_trace_keyed_by_labels() -> None:
     assert r.trace[0] == {"p": r.trace[0]["p"], "c": 0}
     # the trace follows the spec step by step: c starts at 0, grows by 0 or 1, reaches 3 with p
     cs = [row["c"] for row in r.trace]
-    assert cs[0] == 0 and all(b - a in (0, 1) for a, b in zip(cs, cs[1:]))
+    assert cs[0] == 0 and all(b - a in (0, 1) for a, b in itertools.pairwise(cs))
     assert any(row["c"] >= 3 and row["p"] for row in r.trace)
 
 

@@ -17,7 +17,7 @@ DOC = Path(__file__).resolve().parent.parent / "docs" / "api.md"
 
 def test_every_example_of_the_api_page_prints_what_it_shows(tmp_path: Path) -> None:
     write_cleanup(tmp_path / "cleanup")
-    blocks = re.findall(r"```pycon\n(.*?)```", DOC.read_text(encoding="utf-8"), re.S)
+    blocks = re.findall(r"```pycon\n(.*?)```", DOC.read_text(encoding="utf-8"), re.DOTALL)
     assert len(blocks) >= 8
     parser = doctest.DocTestParser()
     runner = doctest.DocTestRunner(optionflags=doctest.NORMALIZE_WHITESPACE)

@@ -51,8 +51,8 @@ def explanation_text(explanation: Explanation) -> str:
         return "explain: the pieces together are not unsat (timeout or unknown); no core"
     core = explanation.core
     n = len(core)
-    lines = [f"explain: {'this piece' if n == 1 else f'these {n} pieces'} cannot hold together "
-             f"within bound {explanation.bound}:"]
+    pieces = "this piece" if n == 1 else f"these {n} pieces"
+    lines = [f"explain: {pieces} cannot hold together within bound {explanation.bound}:"]
     library = [p for p in core if p.origin == "library"]
     for piece in core:
         if piece.origin != "spec":
