@@ -43,7 +43,25 @@ _EXPORTS = {
     "certify": "compiler", "CompiledProblem": "compiler",
 }
 
-__all__ = [*sorted(_EXPORTS), "__version__"]
+__all__ = [
+    "CompiledProblem",
+    "CosmopError",
+    "Diagnostic",
+    "Explanation",
+    "Loaded",
+    "Program",
+    "SolveRequest",
+    "SolveResult",
+    "Trace",
+    "certify",
+    "check",
+    "compile",
+    "compile_problem",
+    "load",
+    "load_program",
+    "solve",
+    "__version__",
+]
 
 
 def __getattr__(name: str) -> Any:
