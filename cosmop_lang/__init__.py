@@ -53,6 +53,7 @@ __all__ = [
     "SolveRequest",
     "SolveResult",
     "Trace",
+    "__version__",
     "certify",
     "check",
     "compile",
@@ -60,7 +61,6 @@ __all__ = [
     "load",
     "load_program",
     "solve",
-    "__version__",
 ]
 
 
