@@ -21,6 +21,8 @@ pytest.importorskip("pygls", reason="the language server needs pygls (the [lsp] 
 from conftest import ROOT
 from lsp_client import LspClient, pos
 
+from cosmop_lang.resources import data_dir
+
 CLEANUP = ROOT / "examples" / "cleanup"
 
 MAIN = """\
@@ -222,7 +224,7 @@ def test_hover_on_the_scene_and_the_library_with_config_overrides(
         "`b1`: an element of `world.objects` (from the scene); fields l, at, carried")
     assert hover("b.at.x", len("b.at.")) == "`b` is quantified: `b.at.x` depends on it"
     # a variable of the bundled library: its definition is in the library file
-    lib = (ROOT / "stdlib" / "cosmop.cltl").resolve()
+    lib = (data_dir("stdlib") / "cosmop.cltl").resolve()  # where this install keeps it
     [found] = client.result("textDocument/definition", at(uri, text, "x >= world"))
     assert found["uri"] == lib.as_uri()
     assert found["range"]["start"] == {

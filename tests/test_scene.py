@@ -241,7 +241,7 @@ MESSAGES = [
     ("robot.limits", {"v_max": 0}, "robot.limits.v_max: must be positive, got 0"),
     ("robot.limits", {"vmax": 1}, "robot.limits: unknown field 'vmax'"),
     ("moving", [{"at": [0, 0], "behaviour": "zigzag"}],
-     'moving[0].behaviour: expected one of \'straight\', \'random\', \'crossing\', \'parked\', got "zigzag"'),
+     'moving[0].behaviour: expected one of \'straight\', \'random\', \'crossing\', \'parked\', \'social\', got "zigzag"'),
     ("moving", [{"at": [0, 0], "speed": -1}], "moving[0].speed: must be at least 0, got -1"),
     ("moving", [{"at": [0, 0], "radius": 0}], "moving[0].radius: must be positive, got 0"),
     ("moving", [{"speed": 1}], "moving[0]: missing field 'at'"),
