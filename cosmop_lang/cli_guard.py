@@ -83,7 +83,8 @@ def run_guarded(fn: Callable[[], int], json_errors: bool = False, *,
         err(f"error: --timeout must be a positive number of seconds, not {timeout}")
         return exitcodes.INPUT_ERROR
     memory = limits.default_memory_mb() if max_memory is None else max_memory
-    with standard_streams(), long_int_text(), limits.run_limits(timeout, memory):
+    with standard_streams(), long_int_text(), \
+            limits.run_limits(timeout, memory, explicit_memory=max_memory is not None):
         return _run_and_render(fn, json_errors)
 
 

@@ -115,16 +115,23 @@ def default_memory_mb() -> int:
 
 
 @contextlib.contextmanager
-def run_limits(timeout: float | None = None, max_memory_mb: int | None = None
-               ) -> Iterator[Limits]:
+def run_limits(timeout: float | None = None, max_memory_mb: int | None = None, *,
+               explicit_memory: bool = True) -> Iterator[Limits]:
     """Set the run's limits (the clock starts now) for the duration of the block; RLIMIT_DATA
     is put back as it was afterwards."""
     global _CURRENT
     if timeout is not None and timeout == float("inf"):
         timeout = None
+    if max_memory_mb is not None and not explicit_memory:
+        # the default ceiling is what this run may add to what the process already holds
+        max_memory_mb += resident_mb() or 0
     limits = Limits(timeout, max_memory_mb, time.monotonic())
     previous, _CURRENT = _CURRENT, limits
-    old_rlimit = _set_data_limit(max_memory_mb)
+    # RLIMIT_DATA is set only when the limit was asked for: the default (half the machine) is
+    # watched on the resident size alone. A process that runs many commands (the test suite, an
+    # application of the library) keeps what earlier runs left allocated, and past the rlimit a
+    # new pipeline thread cannot even start (it dies allocating, and Thread.start waits forever)
+    old_rlimit = _set_data_limit(max_memory_mb) if explicit_memory else None
     try:
         yield limits
     finally:
