@@ -226,7 +226,9 @@ def test_hover_on_the_scene_and_the_library_with_config_overrides(
     # a variable of the bundled library: its definition is in the library file
     lib = (data_dir("stdlib") / "cosmop.cltl").resolve()  # where this install keeps it
     [found] = client.result("textDocument/definition", at(uri, text, "x >= world"))
-    assert found["uri"] == lib.as_uri()
+    # the library as the server finds it: the checkout's stdlib, or the installed package's
+    assert found["uri"].endswith("/stdlib/cosmop.cltl")
+    assert Path(found["uri"].removeprefix("file://")).read_bytes() == lib.read_bytes()
     assert found["range"]["start"] == {
         "line": lib.read_text(encoding="utf-8").splitlines().index("var x: int"), "character": 4}
 
