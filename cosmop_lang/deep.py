@@ -20,6 +20,12 @@ _STACK_BYTES = 512 * 1024 * 1024
 _RECURSION = 1_000_000
 
 
+_LOCK = threading.Lock()
+#: pipeline threads running now, and the recursion limit from before the first of them
+_ACTIVE = 0
+_OLD_LIMIT = 0
+
+
 def run_deep(fn: Callable[..., R], *args: Any, **kwargs: Any) -> R:
     """Call fn(*args, **kwargs) on a big-stack thread; return its result or raise its error."""
     box: dict[str, Any] = {}
@@ -29,33 +35,52 @@ def run_deep(fn: Callable[..., R], *args: Any, **kwargs: Any) -> R:
             box["value"] = fn(*args, **kwargs)
         except BaseException as e:  # noqa: BLE001 - handed back to the caller's thread
             box["error"] = e
+        finally:
+            threading.current_thread().cosmop_finished = True  # type: ignore[attr-defined]
 
-    old_limit = sys.getrecursionlimit()
-    sys.setrecursionlimit(max(old_limit, _RECURSION))
-    old_size = threading.stack_size()
+    _raise_limit()
     try:
-        threading.stack_size(_STACK_BYTES)
-        worker = threading.Thread(target=target, name="cosmop-pipeline", daemon=True)
-        worker.start()
-    finally:
-        threading.stack_size(old_size)
-    from . import limits
+        old_size = threading.stack_size()
+        try:
+            threading.stack_size(_STACK_BYTES)
+            worker = threading.Thread(target=target, name="cosmop-pipeline", daemon=True)
+            worker.start()
+        finally:
+            threading.stack_size(old_size)
+        from . import limits
 
-    try:
-        while worker.is_alive():
-            worker.join(0.05)
-            limits.enforce(worker)  # the run's --timeout and --max-memory
-    except KeyboardInterrupt:
-        # the pipeline stops too (its `finally` blocks remove temporary files), solvers first
-        limits.stop(worker, KeyboardInterrupt)
-        raise
+        try:
+            while worker.is_alive():
+                worker.join(0.05)
+                limits.enforce(worker)  # the run's --timeout and --max-memory
+        except KeyboardInterrupt:
+            # the pipeline stops too (its `finally` blocks remove temporary files), solvers first
+            limits.stop(worker, KeyboardInterrupt)
+            raise
     finally:
-        # the limit is global: the main thread's normal-sized stack must not run with it
-        if not worker.is_alive():
-            sys.setrecursionlimit(old_limit)
+        # the limit is global: the caller's normal-sized stack must not run with it once no
+        # pipeline runs (a stopped pipeline still unwinding meets the old limit and stops)
+        _restore_limit()
     if "error" in box:
         raise box["error"]
     return box["value"]
+
+
+def _raise_limit() -> None:
+    global _ACTIVE, _OLD_LIMIT
+    with _LOCK:
+        if _ACTIVE == 0:
+            _OLD_LIMIT = sys.getrecursionlimit()
+            sys.setrecursionlimit(max(_OLD_LIMIT, _RECURSION))
+        _ACTIVE += 1
+
+
+def _restore_limit() -> None:
+    global _ACTIVE
+    with _LOCK:
+        _ACTIVE -= 1
+        if _ACTIVE == 0:
+            sys.setrecursionlimit(_OLD_LIMIT)
 
 
 def deep(fn: Callable[..., R]) -> Callable[..., R]:

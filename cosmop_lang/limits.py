@@ -184,7 +184,13 @@ def enforce(worker: threading.Thread) -> None:
 
 def stop(worker: threading.Thread, exc: type[BaseException] = _Stop) -> None:
     """Stop the pipeline thread: end every solver process, then (if it still runs after
-    `SETTLE` seconds) raise `exc` inside it, and give it `UNWIND` seconds to unwind."""
+    `SETTLE` seconds) raise `exc` inside it, and give it `UNWIND` seconds to unwind.
+
+    The exception is raised again every `RETRY` seconds while the thread runs: one raised
+    while the thread runs a finalizer (a solver context freed by the garbage collector) is
+    swallowed there ("Exception ignored in __del__"), and one raised while the thread is in a
+    solver's C library waits for it to come back. A thread that outlives `UNWIND` is left to a
+    reaper, which keeps raising it until the thread ends."""
     from . import procs
 
     procs.kill_all()
@@ -194,20 +200,47 @@ def stop(worker: threading.Thread, exc: type[BaseException] = _Stop) -> None:
     while _running(worker) and time.monotonic() < end:
         time.sleep(0.01)
     # the worker, and any pipeline thread it started in turn (a nested `run_deep`)
-    pipeline = [t for t in threading.enumerate() if t is worker or t.name == worker.name]
-    for thread in pipeline:
-        if _running(thread) and thread is not threading.current_thread():
+    pipeline = [t for t in threading.enumerate()
+                if (t is worker or t.name == worker.name) and t is not threading.current_thread()]
+    _raise_until_gone(pipeline, exc, time.monotonic() + UNWIND)
+    left = [t for t in pipeline if _running(t)]
+    if left:
+        reaper = threading.Thread(target=_raise_until_gone, args=(left, exc, None),
+                                  name="cosmop-reaper", daemon=True)
+        reaper.start()
+
+
+#: seconds between two raises of the stop exception in a thread that still runs
+RETRY = 0.1
+
+
+def _raise_until_gone(threads: list[threading.Thread], exc: type[BaseException],
+                      end: float | None) -> None:
+    """Raise `exc` in each of `threads` every `RETRY` seconds until they have all ended (or,
+    with an `end`, until then)."""
+    from . import procs
+
+    while True:
+        running = [t for t in threads if _running(t)]
+        if not running or (end is not None and time.monotonic() >= end):
+            return
+        procs.kill_all()  # a solver the unwinding pipeline started meanwhile
+        for thread in running:
             ctypes.pythonapi.PyThreadState_SetAsyncExc(ctypes.c_ulong(thread.ident),
                                                        ctypes.py_object(exc))
-    end = time.monotonic() + UNWIND
-    while any(_running(t) for t in pipeline) and time.monotonic() < end:
-        time.sleep(0.01)
+        wake = time.monotonic() + RETRY
+        while any(_running(t) for t in running) and time.monotonic() < wake:
+            time.sleep(0.01)
 
 
 def _running(worker: threading.Thread) -> bool:
-    """Whether the thread still runs. Not `is_alive()`: on Python 3.11, a KeyboardInterrupt
-    that lands in `join()` marks a running thread as stopped (the bpo-45274 handling)."""
-    return worker.ident is not None and worker.ident in sys._current_frames()
+    """Whether the thread still runs the pipeline. Not `is_alive()`: on Python 3.11, a
+    KeyboardInterrupt that lands in `join()` marks a running thread as stopped (the bpo-45274
+    handling). A pipeline thread whose function has returned (`deep.run_deep` marks it
+    `cosmop_finished`) no longer counts: an exception raised in it then would land in the
+    threading module's own clean-up."""
+    return (worker.ident is not None and not getattr(worker, "cosmop_finished", False)
+            and worker.ident in sys._current_frames())
 
 
 def memory_error(err: MemoryError) -> LimitExceeded:

@@ -35,8 +35,11 @@ def cosmopc(*args: str | Path, timeout: float = 120) -> subprocess.CompletedProc
 
 
 def pipeline_threads() -> list[threading.Thread]:
-    return [t for t in threading.enumerate()
-            if t.name == "cosmop-pipeline" and t.ident in sys._current_frames()]
+    """The pipeline threads still running, after a second for those that are ending."""
+    threads = [t for t in threading.enumerate() if t.name == "cosmop-pipeline"]
+    for thread in threads:
+        thread.join(timeout=1.0)
+    return [t for t in threads if t.ident in sys._current_frames()]
 
 
 @pytest.fixture(scope="module")
@@ -62,7 +65,6 @@ def test_timeout_10_on_bound_100000_exits_3_in_about_12_s(huge_bound: Path) -> N
     assert pipeline_threads() == []
 
 
-@pytest.mark.slow  # flaky in the default run (a stopped run can leave its thread): issue 15
 def test_compile_stops_at_its_timeout_naming_the_stage(huge_bound: Path) -> None:
     result = run_cli("compile", huge_bound, "--timeout", "1", "-o", os.devnull)
     assert result.exit_code == 3, result.stderr
@@ -140,7 +142,6 @@ def test_the_stage_comes_from_the_stack() -> None:
     assert limits.stage_of(namespace["here"]()) == "lowering"
 
 
-@pytest.mark.slow  # flaky in the default run (a stopped run can leave its thread): issue 15
 def test_the_library_stops_a_solve_past_its_time_limit() -> None:
     import cosmop_lang as cl
 
