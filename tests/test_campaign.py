@@ -328,7 +328,6 @@ def test_a_torn_last_line_is_reported_and_its_task_runs_again(tmp_path, capsys):
         "crossing/h0/mixed/default/s1", "crossing/h0/mixed/default/s2"]
 
 
-@pytest.mark.slow  # flaky in the default run (a stopped run can leave its thread): issue 15
 def test_ctrl_c_keeps_the_finished_records_and_exits_3(tmp_path):
     config = write_campaign(tmp_path, "1-40", "0")
     out = tmp_path / "r.jsonl"

@@ -10,13 +10,14 @@ ends the loop at the next poll; what finished is kept.
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import logging
 import os
 import threading
 import time
 import uuid
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from functools import cache
 from pathlib import Path
@@ -137,6 +138,28 @@ def import_distributed() -> Any:
 def _on_dask(jobs: list[Job], plans: dict[str, PlanJob], sink: Sink, *, workers: int | None,
              scheduler: str | None, stop: threading.Event) -> Execution:
     distributed = import_distributed()
+    with quiet_cluster_logs():
+        return _on_dask_quietly(distributed, jobs, plans, sink, workers=workers,
+                                scheduler=scheduler, stop=stop)
+
+
+@contextlib.contextmanager
+def quiet_cluster_logs() -> Iterator[None]:
+    """Keep the cluster's own log records (tracebacks of connections closed under a Ctrl-C,
+    of tasks cancelled on the way out) off the user's terminal for the campaign's duration:
+    what goes wrong in a task comes back as its record's `error`, and a scheduler that cannot
+    be reached is a usage error."""
+    before = logging.root.manager.disable
+    logging.disable(logging.CRITICAL)
+    try:
+        yield
+    finally:
+        logging.disable(before)
+
+
+def _on_dask_quietly(distributed: Any, jobs: list[Job], plans: dict[str, PlanJob], sink: Sink, *,
+                     workers: int | None, scheduler: str | None,
+                     stop: threading.Event) -> Execution:
     cluster = None
     out = Execution()
     try:
@@ -144,7 +167,7 @@ def _on_dask(jobs: list[Job], plans: dict[str, PlanJob], sink: Sink, *, workers:
             n = workers or os.cpu_count() or 1
             cluster = distributed.LocalCluster(
                 n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
-                silence_logs=logging.ERROR)
+                silence_logs=logging.CRITICAL)
             out.where = f"a LocalCluster of {n} worker{'s' if n != 1 else ''}"
             client = distributed.Client(cluster)
             ignore_interrupts(client)
