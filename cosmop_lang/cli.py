@@ -326,11 +326,13 @@ def run(
     plot: Path | None = typer.Option(None, "--plot", help="draw the run (.png or .svg)"),
     animate: Path | None = typer.Option(None, "--animate", help="write a GIF of the run"),
     limit: list[str] | None = typer.Option(None, "--limit", help="robot limit NAME=VALUE"),
-    bound: str | None = typer.Option(None, "--bound", "-k",
-                                     help="bound K (instants 0..K) [the spec's bound]"),
+    bound: str | None = BoundOpt,
+    min_bound: int | None = MinBoundOpt,
+    max_bound: int | None = MaxBoundOpt,
     backend: str | None = BackendOpt,
     timeout: float | None = typer.Option(None, "--timeout", help="seconds per solver call"),
     const: list[str] | None = ConstOpt,
+    max_terms: int | None = MaxTermsOpt,
     max_memory: int | None = MaxMemoryOpt,
     no_replan: bool = typer.Option(False, "--no-replan", help="stop at the first failed step"),
     people: str = typer.Option(
@@ -354,10 +356,8 @@ def run(
         from .runtime import parse_limit_args
         from .scene.load import load_scene
 
-        _check_timeout(timeout)
-        k = _parse_bound(bound)
-        if k == "auto":
-            raise UsageError("run takes a number for --bound (or the spec's bound)")
+        request = _request(bound, min_bound, max_bound, backend, timeout, max_terms)
+        k = None if request.search is not None else request.bound
         scene_obj = load_scene(scene)
         loaded = _load(spec, scene, const)  # checks the spec and the overrides
         program = loaded.program
@@ -371,7 +371,7 @@ def run(
             backend=backend, timeout=timeout, humans=humans, seed=seed,
             limits=parse_limit_args(limit or []), log_path=log, plot_path=plot,
             animate_path=animate, replan=not no_replan, declared=dict(program.constants),
-            crowd=people, max_time=max_time, plan_latency=plan_latency)
+            search=request.search, max_terms=request.max_terms, crowd=people, max_time=max_time, plan_latency=plan_latency)
         if fmt is Format.json:
             from .model.trace import dumps
 

@@ -328,14 +328,17 @@ def run_command(spec: Source, scene: Scene, *, plan_path: Path | None, consts: d
                 bound: int | None, backend: str | None, timeout: float | None, humans: int,
                 seed: int, limits: dict[str, str], log_path: Path | None,
                 plot_path: Path | None, animate_path: Path | None, replan: bool = True,
-                declared: dict[str, Fraction | None] | None = None, crowd: str = "reactive",
+                declared: dict[str, Fraction | None] | None = None,
+                search: tuple[int, int] | None = None, max_terms: int | None = None,
+                crowd: str = "reactive",
                 max_time: float | None = None, plan_latency: float = 0.0) -> tuple[int, str, dict[str, Any]]:
     """The whole `run`: returns (exit code, summary text, the summary as a JSON document).
 
     `declared` holds the constants as the user's spec and `--const`s set them (before the
     run's own `RUN_CONSTS`): a plan file solved with less clearance than the run plans with is
-    solved again, at its bound, with the run's (and the summary says so). `crowd`, `max_time`
-    and `plan_latency` go to `run_plan`."""
+    solved again, at its bound, with the run's (and the summary says so). With `search`
+    (`--bound auto`), the plan is solved at the smallest bound in that range with one.
+    `crowd`, `max_time` and `plan_latency` go to `run_plan`."""
     from . import exitcodes
     from .runtime import load_plan, run_plan
     from .runtime.logfile import check_log_path, write_log
@@ -366,13 +369,22 @@ def run_command(spec: Source, scene: Scene, *, plan_path: Path | None, consts: d
             bound = plan.bound
             plan_path = None
     if plan_path is None:
-        K = resolve_bound(program, bound)
-        outcome = solve(program, SolveRequest(bound=K, backend=backend, timeout=timeout))
+        extra: dict[str, Any] = {} if max_terms is None else {"max_terms": max_terms}
+        if search is not None and bound is None:
+            outcome = solve(program, SolveRequest(search=search, backend=backend,
+                                                  timeout=timeout, **extra))
+            K = outcome.bound if outcome.bound is not None else search[1]
+        else:
+            K = resolve_bound(program, bound)
+            outcome = solve(program, SolveRequest(bound=K, backend=backend, timeout=timeout,
+                                                  **extra))
         if outcome.plan is None:
             if outcome.status == "sat":
                 return exitcodes.INPUT_ERROR, "the spec has no primitives: no plan to run", \
                     {"status": "no plan", "exit_code": exitcodes.INPUT_ERROR, "notes": notes}
-            return outcome.exit_code, f"{outcome.status}: no plan within bound {K}; nothing to run", \
+            within = (f"bound {K}" if search is None or bound is not None
+                      else f"any bound in {search[0]}..{search[1]}")
+            return outcome.exit_code, f"{outcome.status}: no plan within {within}; nothing to run", \
                 {"status": outcome.status, "exit_code": outcome.exit_code, "bound": K,
                  "notes": notes}
         steps = list(outcome.plan)

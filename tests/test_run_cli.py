@@ -42,3 +42,28 @@ def test_an_unsatisfiable_bound_exits_1_before_anything_runs() -> None:
                      "--bound", "10")
     assert result.exit_code == 1
     assert "nothing to run" in result.output
+
+
+def test_bound_auto_searches_the_range_it_is_given_before_anything_runs() -> None:
+    """`run` takes the shared solve options: `--bound auto` with `--min-bound`/`--max-bound`
+    (the Clean Up task needs 24 steps, so 3..5 has no plan)."""
+    result = run_cli("run", EXAMPLE / "task.cltl", "--scene", EXAMPLE / "scene.toml",
+                     "--bound", "auto", "--min-bound", "3", "--max-bound", "5")
+    assert result.exit_code == 1, result.output
+    assert result.output.strip() == "unsat: no plan within any bound in 3..5; nothing to run"
+
+
+def test_bound_auto_runs_the_plan_of_the_smallest_bound() -> None:
+    result = run_cli("run", EXAMPLE / "task.cltl", "--scene", EXAMPLE / "scene.toml",
+                     "--bound", "auto", "--min-bound", "20", "--max-bound", "30",
+                     "--format", "json")
+    assert result.exit_code == 0, result.output
+    document = json.loads(result.output)
+    assert document["status"] == "completed" and document["steps_total"] == 24
+
+
+def test_the_bound_range_applies_to_bound_auto_only() -> None:
+    result = run_cli("run", EXAMPLE / "task.cltl", "--scene", EXAMPLE / "scene.toml",
+                     "--bound", "10", "--min-bound", "3")
+    assert result.exit_code == 1
+    assert "warning: --min-bound and --max-bound apply to --bound auto only: ignored" in result.output
