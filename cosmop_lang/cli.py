@@ -182,6 +182,9 @@ def solve(
         _print_result(result, fmt)
         if result.explanation is not None:
             _err(_explanation_for_cli(result))
+        if (fmt is Format.text and request.search is None and result.status == "sat"
+                and result.states is not None):  # (for a reader: a JSON reader pays nothing)
+            _note_shorter(program, result)
         if result.plan is not None and plan_out is not None:
             from .model.planfile import plan_document, write_plan
 
@@ -193,6 +196,19 @@ def solve(
         return result.exit_code
 
     guarded(body, json_errors=fmt is Format.json, timeout=timeout, max_memory=max_memory)
+
+
+def _note_shorter(program, result) -> None:
+    """Say so when the trace found at a fixed bound holds a shorter one (`pipeline.shorter`)."""
+    from .pipeline.shorter import shorter_bound
+
+    k = shorter_bound(program, result.states)
+    if k is None:
+        return
+    what = "plan" if result.plan is not None else "trace"
+    size = f"of {k} steps" if result.plan is not None else f"within bound {k}"
+    _err(f"note: a {what} {size} meets the spec too (this one with its detours back to an "
+         f"earlier state cut out)\nhint: --bound auto finds the smallest bound")
 
 
 def _solve_loaded(loaded, request):
