@@ -75,7 +75,9 @@ def test_bad_input_is_rejected_with_its_message(case: GoldenCase) -> None:
 def test_good_input_gives_its_expected_answer(case: GoldenCase) -> None:
     args = ["check"] if case.expected == "ok" and case.args == ["solve"] else case.args
     result = run_cli(*args, case.path)
-    assert result.stderr == ""
+    # nothing on stderr but, at a fixed bound, the note that a shorter trace would do
+    shorter = ("note: a trace within bound ", "hint: --bound auto finds the smallest bound")
+    assert [line for line in result.stderr.splitlines() if not line.startswith(shorter)] == []
     if case.expected == "ok":
         assert result.exit_code == 0 and result.stdout.startswith(f"{case.path}: ok")
     else:
