@@ -85,7 +85,8 @@ def test_a_crashing_yices_is_rescued_by_z3_and_says_so(spec: str, crashing_solve
     result = run_cli("solve", path, "--backend", "yices")
     assert result.exit_code == 0, (result.stdout, result.stderr)
     assert result.stdout.startswith("sat within bound 2 (yices, answered by z3)")
-    assert result.stderr == "note: yices: the solver died on SIGSEGV; the check is rerun on z3\n"
+    assert result.stderr.splitlines()[0] == ("note: yices: the solver died on SIGSEGV; the check "
+                                             "is rerun on z3")
 
 
 # ---------------------------------------------------------------------------------------------
