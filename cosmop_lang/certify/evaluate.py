@@ -158,6 +158,61 @@ class Evaluator:
         npsi = [not v for v in self._kid(n, 1)]
         return [not self._since(nphi, npsi, k) for k in self._instants()]
 
+    # ---- interval operators: each from its definition (docs/language.md, "Time windows") ----
+    def _future_window(self, k: int, n: Node) -> range:
+        """The instants j in [k+a, k+b] that the trace has (j <= K)."""
+        a, b = n.attr
+        return range(k + a, min(k + b, self.K) + 1)
+
+    def _past_window(self, k: int, n: Node) -> range:
+        """The instants j in [k-b, k-a] that the trace has (j >= 0)."""
+        a, b = n.attr
+        return range(max(k - b, 0), k - a + 1)
+
+    def _until_in(self, phi: list[bool], psi: list[bool], k: int, n: Node) -> bool:
+        """Some j in the window with ψ at j and φ at every i with k <= i < j."""
+        return any(psi[j] and all(phi[i] for i in range(k, j))
+                   for j in self._future_window(k, n))
+
+    def _since_in(self, phi: list[bool], psi: list[bool], k: int, n: Node) -> bool:
+        """Some j in the past window with ψ at j and φ at every i with j < i <= k."""
+        return any(psi[j] and all(phi[i] for i in range(j + 1, k + 1))
+                   for j in self._past_window(k, n))
+
+    def f_Fw(self, n: Node) -> list[bool]:
+        a = self._kid(n)
+        return [any(a[j] for j in self._future_window(k, n)) for k in self._instants()]
+
+    def f_Gw(self, n: Node) -> list[bool]:  # G[a,b] φ = !F[a,b] !φ
+        a = self._kid(n)
+        return [not any(not a[j] for j in self._future_window(k, n)) for k in self._instants()]
+
+    def f_Ow(self, n: Node) -> list[bool]:
+        a = self._kid(n)
+        return [any(a[j] for j in self._past_window(k, n)) for k in self._instants()]
+
+    def f_Hw(self, n: Node) -> list[bool]:  # H[a,b] φ = !O[a,b] !φ
+        a = self._kid(n)
+        return [not any(not a[j] for j in self._past_window(k, n)) for k in self._instants()]
+
+    def f_Uw(self, n: Node) -> list[bool]:
+        phi, psi = self._kid(n, 0), self._kid(n, 1)
+        return [self._until_in(phi, psi, k, n) for k in self._instants()]
+
+    def f_Rw(self, n: Node) -> list[bool]:  # φ R[a,b] ψ = !(!φ U[a,b] !ψ)
+        nphi = [not v for v in self._kid(n, 0)]
+        npsi = [not v for v in self._kid(n, 1)]
+        return [not self._until_in(nphi, npsi, k, n) for k in self._instants()]
+
+    def f_Sw(self, n: Node) -> list[bool]:
+        phi, psi = self._kid(n, 0), self._kid(n, 1)
+        return [self._since_in(phi, psi, k, n) for k in self._instants()]
+
+    def f_Tw(self, n: Node) -> list[bool]:  # φ T[a,b] ψ = !(!φ S[a,b] !ψ)
+        nphi = [not v for v in self._kid(n, 0)]
+        npsi = [not v for v in self._kid(n, 1)]
+        return [not self._since_in(nphi, npsi, k, n) for k in self._instants()]
+
     def f_cmp(self, n: Node) -> list[bool]:
         left, right = (self._term_row(a) for a in n.args)
         if left is None or right is None:
@@ -328,6 +383,8 @@ _FORMULA_RULES: dict[str, Callable[[Evaluator, Node], list[bool]]] = {
     "S": Evaluator.f_S, "F": Evaluator.f_F, "G": Evaluator.f_G, "O": Evaluator.f_O,
     "H": Evaluator.f_H, "R": Evaluator.f_R, "W": Evaluator.f_W, "M": Evaluator.f_M,
     "T": Evaluator.f_T, "cmp": Evaluator.f_cmp,
+    "F[]": Evaluator.f_Fw, "G[]": Evaluator.f_Gw, "O[]": Evaluator.f_Ow, "H[]": Evaluator.f_Hw,
+    "U[]": Evaluator.f_Uw, "R[]": Evaluator.f_Rw, "S[]": Evaluator.f_Sw, "T[]": Evaluator.f_Tw,
 }
 #: the operators of terms (a `var` is a term or, when Boolean, a formula)
 TERM_OPS = frozenset({"num", "member", "var", "shift", "ite"}) | frozenset(_ARITH)

@@ -412,6 +412,43 @@ class Interpreter:
             raise CertificationError(f"certification: no rule for `{op}`", node.span)
         return FRow(row)
 
+    # ---- interval operators, from their definitions ("Time windows") ----
+    def _window_bounds(self, node: Node, env: dict[str, Any]) -> tuple[int, int]:
+        bounds = []
+        for arg in node.args[:2]:
+            value = self._term(arg, env).const
+            if value is None or Fraction(value).denominator != 1 or value < 0:
+                raise CertificationError(
+                    f"certification: the window bound at {_where(arg)} is not a natural "
+                    "number", arg.span)
+            bounds.append(int(value))
+        return bounds[0], bounds[1]
+
+    def r_window(self, node: Node, env: dict[str, Any]) -> FRow:
+        """F[a,b] G[a,b] U[a,b] R[a,b] at k look at the instants j in [k+a, k+b] with j <= K;
+        O[a,b] H[a,b] S[a,b] T[a,b] at those in [k-b, k-a] with j >= 0."""
+        a, b = self._window_bounds(node, env)
+        rows = [self.formula(x, env).rows for x in node.args[2:]]
+        alg, K, op = self.alg, self.K, node.op[:-2]
+        if op in ("G", "H", "R", "T"):  # the duals: G[a,b] φ = !F[a,b] !φ, φ R ψ = !(!φ U !ψ)
+            rows = [self._neg(r) for r in rows]
+        out = []
+        for k in self._instants():
+            if op in ("F", "G", "U", "R"):
+                window = range(k + a, min(k + b, K) + 1)
+            else:
+                window = range(max(k - b, 0), k - a + 1)
+            if op in ("F", "G", "O", "H"):
+                value = alg.or_([rows[0][j] for j in window])
+            elif op in ("U", "R"):  # ψ at j and φ at every i with k <= i < j
+                value = alg.or_([alg.and_([rows[1][j], *(rows[0][i] for i in range(k, j))])
+                                 for j in window])
+            else:  # S, T: ψ at j and φ at every i with j < i <= k
+                value = alg.or_([alg.and_([rows[1][j], *(rows[0][i] for i in range(j + 1, k + 1))])
+                                 for j in window])
+            out.append(alg.not_(value) if op in ("G", "H", "R", "T") else value)
+        return FRow(out)
+
     # ---- terms ----
     def r_shift(self, node: Node, env: dict[str, Any]) -> TRow:
         t = self._term(node.args[0], env)
@@ -478,6 +515,7 @@ _RULES: dict[str, Callable[[Interpreter, Node, dict[str, Any]], Any]] = {
        for op in ("X", "wX", "Y", "Z", "U", "S", "F", "G", "O", "H", "R", "W", "M", "T",
                   "lastf")},
     **{op: Interpreter.r_arith for op in ("neg", "add", "sub", "mul", "div")},
+    **{op + "[]": Interpreter.r_window for op in ("F", "G", "U", "R", "O", "H", "S", "T")},
 }
 
 __all__ = ["ACTION_ENUM", "FRow", "Interpreter", "TRow", "Thunk", "since_by_definition",

@@ -18,7 +18,7 @@ import itertools
 from dataclasses import dataclass, field
 
 from ..ir import program as P
-from ..ir.nodes import BINARY_TEMPORAL, UNARY_TEMPORAL, Node
+from ..ir.nodes import BINARY_TEMPORAL, INTERVAL_BINARY, INTERVAL_UNARY, UNARY_TEMPORAL, Node
 from ..source import Source
 from .comments import Comment, has_newline, scan_comments
 
@@ -33,10 +33,31 @@ _LEVEL = {"iff": 1, "implies": 2, "or": 3, "and": 4, "forall": 6, "exists": 6, "
           "chain": 7, "add": 8, "sub": 8, "mul": 9, "div": 9, "neg": 10}
 for _op in BINARY_TEMPORAL:
     _LEVEL[_op] = 5
-for _op in UNARY_TEMPORAL:
+for _op in UNARY_TEMPORAL | INTERVAL_UNARY:
     _LEVEL[_op] = 6
+for _op in INTERVAL_BINARY:
+    _LEVEL[_op] = 5
 _ATOM = 11
-_UNARY = UNARY_TEMPORAL | {"not"}
+_UNARY = UNARY_TEMPORAL | INTERVAL_UNARY | {"not"}
+_TEMPORAL_BINARY = BINARY_TEMPORAL | INTERVAL_BINARY
+
+
+def window_text(node: Node) -> str:
+    """`F[0, N]` of an interval operator node (surface args: the window's bounds first)."""
+    printer = Printer()
+    return f"{node.op[:-2]}[{printer.flat(node.args[0])}, {printer.flat(node.args[1])}]"
+
+
+def unary_operand(node: Node) -> Node:
+    """The operand of a prefix operator (after the window of `F[a,b]`)."""
+    return node.args[2] if node.op in INTERVAL_UNARY else node.args[0]
+
+
+def _temporal_sides(node: Node) -> tuple[Node, str, Node]:
+    """A binary temporal node as (left, operator text, right)."""
+    if node.op in INTERVAL_BINARY:
+        return node.args[2], window_text(node), node.args[3]
+    return node.args[0], _BINARY_SYMBOL.get(node.op, node.op), node.args[1]
 
 
 def level(node: Node) -> int:
@@ -63,13 +84,13 @@ def chain_parts(node: Node) -> tuple[list[Node], list[str], int] | None:
             node = node.args[0]
         operands.append(node)
         return operands[::-1], ops[::-1], _LEVEL[op] + 1
-    if op == "implies" or op in BINARY_TEMPORAL:  # right-associative: follow the right spine
-        temporal = op in BINARY_TEMPORAL
+    if op == "implies" or op in _TEMPORAL_BINARY:  # right-associative: follow the right spine
+        temporal = op in _TEMPORAL_BINARY
         operands, ops = [], []
-        while node.op == op or (temporal and node.op in BINARY_TEMPORAL):
-            operands.append(node.args[0])
-            ops.append(_BINARY_SYMBOL.get(node.op, node.op))
-            node = node.args[1]
+        while node.op == op or (temporal and node.op in _TEMPORAL_BINARY):
+            left, symbol, node = _temporal_sides(node)
+            operands.append(left)
+            ops.append(symbol)
         operands.append(node)
         return operands, ops, _LEVEL[op] + 1
     return None
@@ -152,9 +173,9 @@ class Printer:
         if op in ("forall", "exists"):
             return f"{quantifier_head(node)} {self.flat(node.args[0])}"
         if op in _UNARY:
-            operand = node.args[0]
+            operand = unary_operand(node)
             parens = self._operand_parens(operand, tail)
-            return unary_prefix(op, parens) + self.flat(operand, 6, tail, parens)
+            return unary_prefix(op, parens, node) + self.flat(operand, 6, tail, parens)
         if op == "neg":
             return "-" + self.flat(node.args[0], 10, tail)
         return self._atom_text(node)
@@ -223,12 +244,12 @@ class Printer:
             body_lines[0].code = " " * body_col + body_lines[0].code
             return out + body_lines
         if op in _UNARY or op == "neg":
-            operand = node.args[0]
+            operand = unary_operand(node)
             if op == "neg":
                 prefix, need, parens = "-", 10, False
             else:
                 parens = self._operand_parens(operand, tail)
-                prefix, need = unary_prefix(op, parens), 6
+                prefix, need = unary_prefix(op, parens, node), 6
             out = self.lines(operand, col + len(prefix), indent, need, tail, reserve,
                              force_parens=parens)
             out[0].code = prefix + out[0].code
@@ -256,9 +277,10 @@ class Printer:
         return out
 
 
-def unary_prefix(op: str, parens: bool) -> str:
-    """`!`, or an operator letter with a space unless parentheses follow."""
-    word = "!" if op == "not" else op
+def unary_prefix(op: str, parens: bool, node: Node | None = None) -> str:
+    """`!`, or an operator letter (with its window) and a space unless parentheses follow."""
+    word = "!" if op == "not" else window_text(node) if node is not None and op in INTERVAL_UNARY \
+        else op
     return word if word == "!" or parens else word + " "
 
 
@@ -374,7 +396,7 @@ def _gaps(root: Node, head_end: int, text: str, comments: list[Comment]) -> list
                                      colon + 1))
             stack.append((body, here))
         elif node.op in _UNARY or node.op == "neg":
-            stack.append((node.args[0], here))
+            stack.append((unary_operand(node), here))
     return gaps
 
 

@@ -25,6 +25,13 @@ from .types import BOOL, Type
 UNARY_TEMPORAL = frozenset({"X", "wX", "Y", "Z", "F", "G", "O", "H"})
 #: binary temporal operators on formulas
 BINARY_TEMPORAL = frozenset({"U", "W", "R", "M", "S", "T"})
+#: interval operators (`F[a,b] φ`, `φ U[a,b] ψ`): on the surface their args are (a, b, operands),
+#: in the core (operands) with `attr` = (a, b), two naturals a <= b
+INTERVAL_UNARY = frozenset({"F[]", "G[]", "O[]", "H[]"})
+INTERVAL_BINARY = frozenset({"U[]", "R[]", "S[]", "T[]"})
+INTERVAL_TEMPORAL = INTERVAL_UNARY | INTERVAL_BINARY
+#: the interval operators that look into the past
+INTERVAL_PAST = frozenset({"O[]", "H[]", "S[]", "T[]"})
 BOOL_CONNECTIVES = frozenset({"not", "and", "or", "implies", "iff"})
 ARITH_OPS = frozenset({"neg", "add", "sub", "mul", "div", "min", "max", "abs", "ite"})
 SHIFTS = frozenset({"next", "prev", "wnext", "wprev"})
@@ -34,6 +41,7 @@ CORE_OPS = (
     frozenset({"bool", "num", "var", "member", "cmp", "last0", "lastf", "shift"})
     | UNARY_TEMPORAL
     | BINARY_TEMPORAL
+    | INTERVAL_TEMPORAL
     | BOOL_CONNECTIVES
     | ARITH_OPS
 )
@@ -44,6 +52,7 @@ SURFACE_OPS = (
                "num", "bool", "last0", "lastf", "shift", "neg", "add", "sub", "mul", "div"})
     | UNARY_TEMPORAL
     | BINARY_TEMPORAL
+    | INTERVAL_TEMPORAL
     | BOOL_CONNECTIVES
 )
 

@@ -119,9 +119,19 @@ class InitDecl:
     formula: Node
 
 
+@dataclass(frozen=True)
+class PropertyDecl:
+    """`property NAME := φ`: a formula `cosmopc verify` checks on every trace of the model (the
+    specs, `init` and the primitives); `solve` leaves it out."""
+
+    name: str
+    span: Span
+    formula: Node
+
+
 Decl = (
     VarDecl | ConstDecl | SetDecl | EnumDecl | BoundDecl | DefDecl | SpecDecl | ImportDecl
-    | SceneDecl | PrimitiveDecl | FrameDecl | InitDecl
+    | SceneDecl | PrimitiveDecl | FrameDecl | InitDecl | PropertyDecl
 )
 
 
@@ -146,6 +156,7 @@ __all__ = [
     "InitDecl",
     "Module",
     "PrimitiveDecl",
+    "PropertyDecl",
     "SceneDecl",
     "SetDecl",
     "SetRef",

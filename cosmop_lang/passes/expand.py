@@ -17,9 +17,10 @@ from typing import Any
 
 from ..checks import types as T
 from ..checks.symbols import SymbolTable, VarInfo, resolve_set, suggest
+from ..checks.windows import check_window, window_bound
 from ..errors import InputError, InternalError, NameError_, TypeError_
 from ..ir import program as P
-from ..ir.nodes import BINARY_TEMPORAL, UNARY_TEMPORAL, Interner, Node, walk_postorder
+from ..ir.nodes import BINARY_TEMPORAL, INTERVAL_TEMPORAL, UNARY_TEMPORAL, Interner, Node, walk_postorder
 from ..ir.types import BOOL, INT, REAL, Type, enum_type, join_numeric
 from ..scene.model import Scene
 from ..source import Span
@@ -462,6 +463,17 @@ class Expander:
         args = tuple(self.formula(a, env, f"as an operand of `{node.op}`") for a in node.args)
         return self.mk(node.op, args, None, node.span, BOOL)
 
+    def _window(self, node: Node, env: dict[str, Value]) -> Node:
+        """`F[a,b] φ` (surface args a, b, φ) to the core node (φ) with attr (a, b)."""
+        lo_node, hi_node, *operands = node.args
+        word = node.op[:-2]
+        lo = window_bound(self.core(lo_node, env), self.origin(lo_node), "start")
+        hi = window_bound(self.core(hi_node, env), self.origin(hi_node), "end")
+        check_window(lo, hi, lo_node, hi_node, word)
+        args = tuple(self.formula(a, env, f"as an operand of `{word}[{lo},{hi}]`")
+                     for a in operands)
+        return self.mk(node.op, args, (lo, hi), node.span, BOOL)
+
     def _lastf(self, node: Node, env: dict[str, Value]) -> Node:
         arg = self.formula(node.args[0], env, "as the argument of `last`")
         return self.mk("lastf", (arg,), None, node.span, BOOL)
@@ -604,5 +616,6 @@ _HANDLERS: dict[str, Callable[[Expander, Node, dict[str, Value]], Value]] = {
     "shift": Expander._shift,
     **{op: Expander._bool_op for op in ("not", "and", "or", "implies", "iff")},
     **{op: Expander._temporal for op in UNARY_TEMPORAL | BINARY_TEMPORAL},
+    **{op: Expander._window for op in INTERVAL_TEMPORAL},
     **{op: Expander._arith for op in ("neg", "add", "sub", "mul", "div")},
 }

@@ -24,7 +24,7 @@ from lark.utils import TextSlice
 
 from ..errors import CosmopError, InputError
 from ..ir import program as P
-from ..ir.nodes import Node
+from ..ir.nodes import BINARY_TEMPORAL, INTERVAL_TEMPORAL, Node
 from ..source import Source, Span
 from .messages import syntax_error
 from .numbers import MAX_DIGITS, NumberTooLarge, parse_exact
@@ -224,6 +224,9 @@ class AstBuilder(Transformer):
     def init_decl(self, ch: list[Any]) -> P.InitDecl:
         return P.InitDecl(self.span(ch[0].start_pos, _end(ch[1])), self.node(ch[1]))
 
+    def property_decl(self, ch: list[Any]) -> P.PropertyDecl:
+        return P.PropertyDecl(ch[1].attr, ch[1].span, self.node(ch[3]))
+
     # ---- operators: the token itself ----
     def _token(self, ch: list[Any]) -> Token:
         return ch[0]  # type: ignore[no-any-return]
@@ -256,6 +259,33 @@ class AstBuilder(Transformer):
         word = str(tok)
         return Node(_WORD_OPS.get(word, word), (self.node(operand),), None,
                     self.span(tok.start_pos, _end(operand)))
+
+    def interval(self, ch: list[Any]) -> tuple[Node, Node]:
+        """`[a, b]`: the two bounds of a window, still expressions (constants, checked later)."""
+        return self.node(ch[1]), self.node(ch[3])
+
+    def _window_op(self, tok: Token) -> str:
+        """The interval operator of an operator token, e.g. `F` -> `F[]`; an operator that
+        takes no window is an error (recorded; the parse goes on)."""
+        op = _WORD_OPS.get(str(tok), str(tok))
+        if op + "[]" not in INTERVAL_TEMPORAL:
+            self.errors.append(InputError(
+                f"`{tok}` takes no window [a, b]; only F, G, O, H, U, R, S and T do",
+                self.span(tok.start_pos, tok.end_pos)))
+            return "F[]" if op not in BINARY_TEMPORAL else "U[]"
+        return op + "[]"
+
+    def interval_unary(self, ch: list[Any]) -> Node:
+        """`F[a, b] φ`: args (a, b, φ)."""
+        tok, (lo, hi), operand = ch
+        return Node(self._window_op(tok), (lo, hi, self.node(operand)), None,
+                    self.span(tok.start_pos, _end(operand)))
+
+    def interval_binary(self, ch: list[Any]) -> Node:
+        """`φ U[a, b] ψ`: args (a, b, φ, ψ)."""
+        left, tok, (lo, hi), right = ch
+        return Node(self._window_op(tok), (lo, hi, self.node(left), self.node(right)), None,
+                    self.span(_start(left), _end(right)))
 
     def negate(self, ch: list[Any]) -> Node:
         return Node("neg", (self.node(ch[1]),), None, self.span(ch[0].start_pos, _end(ch[1])))

@@ -6,7 +6,8 @@ linear in |φ|·K and shared subterms become one `define-fun` per instant. A ter
 K+1 values (`Value`): a linear form (`Lin`), a `MinMax`, `Abs` or `Ite` structure (split at the
 comparison that uses it), or `Strength.STRONG`/`Strength.WEAK` when a shift on the way leaves
 [0, K] (the first such shift from the atom down decides, as docs/language.md says). Nodes are
-visited children first, with an explicit stack, so depth is no limit.
+visited children first, with an explicit stack, so depth is no limit. The interval operators
+(`F[a,b]`, `φ U[a,b] ψ`, ...) are lowered by `temporal.windows`.
 """
 
 from __future__ import annotations
@@ -19,7 +20,7 @@ from typing import Any
 
 from ..checks.symbols import SymbolTable
 from ..errors import InternalError, ResourceError, TypeError_
-from ..ir.nodes import Node, walk_postorder
+from ..ir.nodes import INTERVAL_TEMPORAL, Node, walk_postorder
 from ..ir.types import BOOL, Type
 from ..smt.terms import Lin, Term, TermBuilder, lin_add, lin_atom, lin_const, lin_scale
 
@@ -246,6 +247,12 @@ class Lowering:
                 out[k] = b.and2(psi[k], b.or2(phi[k], out[k - 1]))
         return out
 
+    def _window(self, n: Node) -> list[Term]:
+        """F[a,b] G[a,b] U[a,b] R[a,b] O[a,b] H[a,b] S[a,b] T[a,b]: `temporal.windows`."""
+        from .windows import WordPositions, lower_window
+
+        return lower_window(self.b, WordPositions(self.K), n, self._kids(n))
+
     # terms
     def _num(self, n: Node) -> list[Value]:
         return [lin_const(n.attr)] * (self.K + 1)
@@ -377,6 +384,7 @@ _RULES: dict[str, Callable[[Lowering, Node], list[Lowered]]] = {
     "Z": Lowering._prev,
     **{op: Lowering._future for op in ("F", "G", "U", "W", "R", "M")},
     **{op: Lowering._past for op in ("O", "H", "S", "T")},
+    **{op: Lowering._window for op in INTERVAL_TEMPORAL},
     "num": Lowering._num,
     "member": Lowering._member,
     "shift": Lowering._shift,

@@ -25,7 +25,7 @@ from dataclasses import dataclass, field
 from fractions import Fraction
 from typing import TYPE_CHECKING, Any
 
-from ..ir.nodes import BINARY_TEMPORAL, UNARY_TEMPORAL, walk_postorder
+from ..ir.nodes import BINARY_TEMPORAL, INTERVAL_TEMPORAL, UNARY_TEMPORAL, walk_postorder
 from ..ir.types import BOOL
 from ..smt.terms import Term, num_text
 
@@ -156,8 +156,8 @@ def _is_compound(t: Term) -> bool:
 
 def _is_state_formula(formula) -> bool:
     for n in walk_postorder(formula):
-        if n.op in UNARY_TEMPORAL or n.op in BINARY_TEMPORAL or n.op in ("shift", "last0",
-                                                                         "lastf"):
+        if n.op in UNARY_TEMPORAL or n.op in BINARY_TEMPORAL or n.op in INTERVAL_TEMPORAL \
+                or n.op in ("shift", "last0", "lastf"):
             return False
     return True
 

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING
 
-from ..ir.nodes import BINARY_TEMPORAL, UNARY_TEMPORAL, Node, walk_postorder
+from ..ir.nodes import BINARY_TEMPORAL, INTERVAL_TEMPORAL, UNARY_TEMPORAL, Node, walk_postorder
 from ..smt.terms import SmtPrinter, Term, TermBuilder
 
 if TYPE_CHECKING:
@@ -30,7 +30,8 @@ def is_step_local(formula: Node) -> bool:
         op = n.op
         if op in _BACKWARD or op in ("last0", "lastf"):
             return False
-        if op in UNARY_TEMPORAL and op not in _FORWARD or op in BINARY_TEMPORAL:
+        if op in UNARY_TEMPORAL and op not in _FORWARD or op in BINARY_TEMPORAL \
+                or op in INTERVAL_TEMPORAL:
             return False
         inner = max((depth[id(a)] for a in n.args), default=0)
         d = inner + (1 if op in _FORWARD or (op == "shift" and n.attr in _FORWARD) else 0)
