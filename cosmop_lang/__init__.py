@@ -6,6 +6,7 @@
     prog = cl.load("task.cltl", scene="scene.toml"); prog.solve(bound=30)
     cl.compile(text="var p: bool\\nbound 3\\nspec F p")        # SMT-LIB2 text
     cl.check("task.cltl")                                     # a list of diagnostics
+    cl.verify("task.cltl", bound=10)          # each `property`: holds, violated, unknown
 
 The pipeline: text -> parse tree -> AST -> symbols/types -> expansion -> temporal lowering ->
 SMT encoding -> backend -> model -> trace/plan -> certification (docs/api.md).
@@ -40,7 +41,8 @@ _EXPORTS = {
     "Loaded": "api", "SolveResult": "pipeline.request", "SolveRequest": "pipeline.request",
     "Explanation": "pipeline.request", "CosmopError": "errors", "Trace": "model.trace",
     "Program": "ir.constraints", "load_program": "compiler", "compile_problem": "compiler",
-    "certify": "compiler", "CompiledProblem": "compiler",
+    "certify": "compiler", "CompiledProblem": "compiler", "verify": "api",
+    "VerifyResult": "pipeline.properties",
 }
 
 __all__ = [
@@ -53,6 +55,7 @@ __all__ = [
     "SolveRequest",
     "SolveResult",
     "Trace",
+    "VerifyResult",
     "__version__",
     "certify",
     "check",
@@ -61,6 +64,7 @@ __all__ = [
     "load",
     "load_program",
     "solve",
+    "verify",
 ]
 
 

@@ -167,6 +167,42 @@ def solve(spec: Any = None, *, text: str | None = None, scene: str | Path | Scen
     return result
 
 
+def verify_request(request: SolveRequest, max_bound: int | None = None) -> Any:
+    """The `VerifyRequest` of a solve request's options (bound, backend, limits, checks), with
+    `max_bound` for a check of every bound 0..max_bound."""
+    from .pipeline.properties import VerifyRequest
+
+    return VerifyRequest(bound=request.bound, max_bound=max_bound, backend=request.backend,
+                         timeout=request.timeout, max_terms=request.max_terms,
+                         verify=request.verify, verify_timeout=request.verify_timeout)
+
+
+def verify(spec: Any = None, *, text: str | None = None, scene: str | Path | Scene | None = None,
+           consts: dict[str, Any] | None = None, bound: int | str | None = None,
+           max_bound: int | None = None, backend: str | None = None,
+           timeout: float | None = None, max_terms: int = MAX_TERMS, verify: str = "auto",
+           verify_timeout: float | None = 60.0) -> Any:
+    """Check each `property NAME := φ` of a spec on every trace of its model: at `bound`
+    (default: the spec's `bound` line), or with `bound="auto"` at every bound 0..`max_bound`.
+    Returns a `VerifyResult`: `.status` ("holds", "violated", "unknown"), `.properties` (each
+    with `.name`, `.status` and, when violated, a certified `.counterexample`, a
+    `SolveResult`), `.vacuous` (the bounds where the model has no trace), `.to_json()`.
+    `verify` as for `solve`: which properties that hold are checked again independently."""
+    from .pipeline.properties import verify_properties
+
+    if bound == "auto":
+        if max_bound is None:
+            raise UsageError("verify with bound='auto' needs max_bound: it checks every bound "
+                             "0..max_bound")
+        bound = None
+    elif max_bound is not None:
+        raise UsageError("max_bound applies to bound='auto' only")
+    loaded = _loaded(spec, text, scene, consts)
+    request = request_for(bound, backend=backend, timeout=timeout, max_terms=max_terms,
+                          verify=verify, verify_timeout=verify_timeout)
+    return verify_properties(loaded.program, verify_request(request, max_bound))
+
+
 def compile(spec: Any = None, *, text: str | None = None,
             scene: str | Path | Scene | None = None, consts: dict[str, Any] | None = None,
             bound: int | None = None, max_terms: int = MAX_TERMS) -> str:

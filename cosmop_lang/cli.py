@@ -55,7 +55,8 @@ app = typer.Typer(
     # markdown_it, ~0.1 s that would double `cosmopc --help`
     rich_markup_mode=None,
     help="cosmopc: compile CLTLB(D) task specifications to bounded SMT problems and plans.\n\n"
-    "Exit codes: 0 sat/success, 1 unsat (no trace or plan within the bound), 2 usage or input "
+    "Exit codes: 0 sat/success, 1 the answer is no (solve: unsat, no trace or plan within the "
+    "bound; verify: a property is violated), 2 usage or input "
     "error, 3 unknown/timeout/resource limit, 4 internal error or certification failure, "
     "5 `run` did not complete or recorded a safety violation.",
     context_settings={"help_option_names": ["-h", "--help"]},
@@ -178,6 +179,10 @@ def solve(
             raise UsageError(f"{flag} needs a plan, and {spec} has no primitives")
         if plan_plot is not None and program.scene is None:
             raise UsageError(f"--plan-plot needs a scene, and {spec} declares none")
+        if program.properties:
+            n = len(program.properties)
+            _err(f"note: solve ignores the {n} property statement{'s' * (n != 1)} of {spec}; "
+                 "check them with `cosmopc verify`")
         result = _solve_loaded(loaded, request)
         _print_result(result, fmt)
         if result.explanation is not None:
@@ -209,6 +214,76 @@ def _note_shorter(program, result) -> None:
     size = f"of {k} steps" if result.plan is not None else f"within bound {k}"
     _err(f"note: a {what} {size} meets the spec too (this one with its detours back to an "
          f"earlier state cut out)\nhint: --bound auto finds the smallest bound")
+
+
+@app.command()
+def verify(
+    spec: Path = SpecArg,
+    scene: Path | None = SceneOpt,
+    bound: str | None = typer.Option(
+        None, "--bound", "-k", help="bound K (instants 0..K), or `auto` with --max-bound K: "
+        "every bound 0..K [the spec's bound]"),
+    max_bound: int | None = typer.Option(None, "--max-bound",
+                                         help="with --bound auto: the last K checked"),
+    backend: str | None = BackendOpt,
+    timeout: float | None = TimeoutOpt,
+    fmt: Format = FormatOpt,
+    const: list[str] | None = ConstOpt,
+    max_terms: int | None = MaxTermsOpt,
+    verify_mode: str = typer.Option(
+        "auto", "--verify", help="check a property that holds (an unsat answer) again on the "
+        "independent path: auto (when small), all, none, sat (none)"),
+    verify_timeout: float = typer.Option(60.0, "--verify-timeout",
+                                         help="seconds per check of an unsat answer"),
+    max_memory: int | None = MaxMemoryOpt,
+) -> None:
+    """Check each `property NAME := φ` on every trace of the model (specs, init, primitives):
+    it holds at bound K when no trace with exactly K+1 instants violates it; with --bound auto
+    --max-bound K at every bound 0..K, a violation reported at the smallest bound. A violation
+    prints a counterexample certified to satisfy the model and violate φ.
+    Exit 0 every property holds, 1 some property is violated, 2 usage or input error,
+    3 unknown or timeout, 4 internal error or certification failure."""
+
+    def body() -> int:
+        from .api import verify_request
+
+        k = _parse_bound(bound)
+        if k == "auto" and max_bound is None:
+            raise UsageError("verify --bound auto needs --max-bound K: it checks every bound "
+                             "0..K")
+        if k != "auto" and max_bound is not None:
+            raise UsageError("--max-bound applies to --bound auto only")
+        request = _request(None if k == "auto" else bound, None, None, backend, timeout,
+                           max_terms, False, verify_mode, verify_timeout)
+        loaded = _load(spec, scene, const)
+        result = _verify_loaded(loaded, verify_request(request, max_bound if k == "auto"
+                                                       else None))
+        warning = _vacuity_warning(result, str(spec))
+        if warning is not None:
+            _err(warning)
+        if fmt is Format.json:
+            from .model.trace import dumps
+
+            print(dumps(result.to_json(), indent=1))
+        else:
+            from .report.verify_output import verify_text
+
+            print(verify_text(result))
+        return result.exit_code
+
+    guarded(body, json_errors=fmt is Format.json, timeout=timeout, max_memory=max_memory)
+
+
+def _verify_loaded(loaded, request):
+    from .pipeline.properties import verify_properties
+
+    return verify_properties(loaded.program, request)
+
+
+def _vacuity_warning(result, file: str) -> str | None:
+    from .report.verify_output import vacuity_warning
+
+    return vacuity_warning(result, file)
 
 
 def _solve_loaded(loaded, request):

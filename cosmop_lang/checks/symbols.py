@@ -69,6 +69,8 @@ class SymbolTable:
     frames: list[P.FrameDecl] = field(default_factory=list)
     inits: list[P.InitDecl] = field(default_factory=list)
     specs: list[P.SpecDecl] = field(default_factory=list)
+    #: `property NAME := φ` statements, in order (names of their own: they name reports)
+    properties: list[P.PropertyDecl] = field(default_factory=list)
     bound: P.BoundDecl | None = None
     scenes: dict[str, tuple[P.SceneDecl, Scene | None]] = field(default_factory=dict)
     #: scene name -> where the user's own file asks for it: its `scene` line, else the `import`
@@ -216,6 +218,12 @@ def _collect_decl(
         table.scenes[decl.name] = (decl, scene)
         if scene is not None:
             _declare_scene_sets(table, decl, scene)
+    elif isinstance(decl, P.PropertyDecl):
+        prev_p = next((d for d in table.properties if d.name == decl.name), None)
+        if prev_p is not None:
+            raise NameError_(f"property `{decl.name}` is already declared; a property needs a "
+                             "new name", [decl.span, prev_p.span])
+        table.properties.append(decl)
     elif isinstance(decl, P.ImportDecl):
         pass  # resolved before collection
 

@@ -328,6 +328,8 @@ def statement_head(decl: P.Decl) -> tuple[str, Node | None]:
         return "frame", decl.formula
     if isinstance(decl, P.InitDecl):
         return "init", decl.formula
+    if isinstance(decl, P.PropertyDecl):
+        return f"property {decl.name} :=", decl.formula
     raise ValueError(f"the formatter has no layout for {type(decl).__name__}")  # pragma: no cover
 
 

@@ -48,6 +48,9 @@ class Program:
     #: the parsed file and its imports as written (`ir.program.Module`s), what the certifier
     #: of the source (`certify.source_eval`) reads
     modules: list[Any] = field(default_factory=list)
+    #: the `property NAME := φ` statements, expanded (name, span, formula at instant 0): what
+    #: `cosmopc verify` checks; not part of the problem a solve answers
+    properties: list[Constraint] = field(default_factory=list)
 
     @property
     def scene(self) -> Any:

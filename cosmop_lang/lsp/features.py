@@ -23,15 +23,21 @@ OPERATORS: dict[str, str] = {
     "wX": "`wX φ`: weak next: φ holds at the next instant, if there is one (true at K)",
     "Y": "`Y φ`: strong previous: there is a previous instant and φ held there (false at 0)",
     "Z": "`Z φ`: weak previous: φ held at the previous instant, if any (true at 0)",
-    "F": "`F φ` (eventually): φ holds now or at some later instant up to K",
-    "G": "`G φ` (always): φ holds now and at every later instant up to K",
-    "O": "`O φ` (once): φ held now or at some earlier instant",
-    "H": "`H φ` (historically): φ held now and at every earlier instant",
-    "U": "`φ U ψ` (until): ψ holds at some i ≥ k, and φ at every instant from k before i",
+    "F": "`F φ` (eventually): φ holds now or at some later instant up to K; `F[a,b] φ`: at "
+         "some instant k+a..k+b",
+    "G": "`G φ` (always): φ holds now and at every later instant up to K; `G[a,b] φ`: at "
+         "every instant k+a..k+b (up to K)",
+    "O": "`O φ` (once): φ held now or at some earlier instant; `O[a,b] φ`: at some instant "
+         "k-b..k-a (from 0)",
+    "H": "`H φ` (historically): φ held now and at every earlier instant; `H[a,b] φ`: at "
+         "every instant k-b..k-a (from 0)",
+    "U": "`φ U ψ` (until): ψ holds at some i ≥ k, and φ at every instant from k before i; "
+         "`φ U[a,b] ψ`: with i in k+a..k+b",
     "W": "`φ W ψ`: weak until: `(φ U ψ) | G φ`",
     "R": "`φ R ψ` (release): `!(!φ U !ψ)`: ψ holds up to and including the first φ",
     "M": "`φ M ψ`: strong release: `ψ U (φ & ψ)`",
-    "S": "`φ S ψ` (since): ψ held at some i ≤ k, and φ at every instant after i up to k",
+    "S": "`φ S ψ` (since): ψ held at some i ≤ k, and φ at every instant after i up to k; "
+         "`φ S[a,b] ψ`: with i in k-b..k-a",
     "T": "`φ T ψ`: trigger: `!(!φ S !ψ)`",
     "!": "`!φ` (not): negation", "&": "`φ & ψ` (and): conjunction",
     "|": "`φ | ψ` (or): disjunction", "->": "`φ -> ψ` (implies): implication (right-assoc.)",
@@ -58,6 +64,8 @@ OPERATORS: dict[str, str] = {
     "primitive": "`primitive P[x in S] := φ`: a transition constraint chosen by `action`",
     "frame": "`frame φ`: φ holds at every step 0..K-1",
     "init": "`init φ`: φ holds at instant 0",
+    "property": "`property P := φ`: `cosmopc verify` checks φ on every trace of the model "
+                "(`solve` ignores it)",
     "action": "`action`: the primitive chosen at each step (an implicit enum variable)",
 }
 _WORD_FORMS = {"not": "!", "and": "&", "or": "|", "implies": "->", "iff": "<->",

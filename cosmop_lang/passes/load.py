@@ -60,8 +60,13 @@ def load_program(source: Source | str | Path, scene: Scene | dict[str, Scene] | 
     if table.bound is not None:
         default_bound = check_bound(expander.constant(table.bound.value, "the bound"),
                                     table.bound.value.span)
+    properties = [Constraint(decl.name, decl.span,
+                             expander.formula(decl.formula, {}, f"in property `{decl.name}`"),
+                             "initial")
+                  for decl in table.properties]
     return Program(source, table, constraints, default_bound, expander.types,
-                   dict(expander.overrides), constants, expander.quantified, modules)
+                   dict(expander.overrides), constants, expander.quantified, modules,
+                   properties)
 
 
 def check_bound(value: Any, span: Span | None = None) -> int:
