@@ -84,4 +84,4 @@ def test_pass_output_matches_its_golden_file(example: str, stage: str) -> None:
 
 
 def test_there_are_golden_examples_for_each_kind_of_input() -> None:
-    assert EXAMPLES == ["counter", "grab_primitives", "rooms_quantified"]
+    assert EXAMPLES == ["counter", "grab_primitives", "rooms_quantified", "windows"]

@@ -55,6 +55,14 @@ HAND_WRITTEN = [
     "spec p U q W r R s M t S u T v until w since x release y",
     "spec p & q and r | s or t -> u implies v <-> w iff z",
     "spec ! not X wX Y Z F G O H eventually always once historically p",
+    "spec F[0, N] p & G[1,2] q | O[a, b + 1] r -> H[0,0] s",
+    "spec p U[1, 3] q R[0,2] r S[N, Nb] s T[0, 1] t until[2, 4] u",
+    "spec eventually[1,2] always[0,1] once[1,1] historically[2,3] p",
+    "spec X[1,2] p",
+    "spec p W[1,2] q",
+    "spec F[1] p",
+    "property safe := G !collision\nproperty reach := F[0, 10] goal",
+    "property := p",
     "spec 1" + "0" * 100_001,
     "/* a */ var p: bool // b\r\nspec /* c\n */ p\r",
     "",
@@ -98,7 +106,7 @@ def test_the_reserved_words_are_the_grammar_words_docs_language_md_lists() -> No
     parser = _engine().parser
     assert reserved_words(parser) == words
     assert statement_words(parser) == {"var", "const", "set", "enum", "bound", "def", "spec",
-                                       "import", "scene", "primitive", "frame", "init"}
+                                       "import", "scene", "primitive", "frame", "init", "property"}
 
 
 if __name__ == "__main__":  # pragma: no cover
