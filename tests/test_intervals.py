@@ -250,14 +250,20 @@ def test_random_formulas_agree_with_the_reference(f: Formula, K: int, bits: list
 
 # ---- the encoding's size ----
 def test_a_window_costs_at_most_its_width_per_instant() -> None:
-    """F[a,b] p at bound K is K+1 disjunctions of at most b-a+1 symbols; a window longer than
-    the trace costs no more than the trace."""
+    """At most 2 (K+1) (min(b, K) + 1) terms per operator (docs/language.md); a window longer
+    than the trace costs no more than the trace."""
     def size(spec: str, K: int) -> int:
         program = load_program(DECLS + f"spec {spec}\n")
         b = TermBuilder()
         Lowering(program.table, None, K, b).at(program.constraints[0].formula)
         return len(b)
 
+    K = 30
+    operands = size("p | q", K) - 1  # the symbols of p and q, and the constants
+    for op in ("U", "R", "S", "T"):
+        assert size(f"p {op}[0,10] q", K) - operands == 390
+        assert size(f"p {op}[3,10] q", K) - operands <= 2 * (K + 1) * 11
+    assert size("p U[0,100] q", K) == size("p U q", K)
     assert size("F[0,1000] p", 10) == size("F[0,10] p", 10)
     assert size("p U[0,1000] q", 10) == size("p U[0,10] q", 10)
     assert size("p S[0,1000] q", 10) == size("p S[0,10] q", 10)

@@ -12,8 +12,8 @@ window, written at every instant i (docs/language.md, "Time windows"):
 R and T are the duals (φ R[a,b] ψ = ¬(¬φ U[a,b] ¬ψ)), written directly with ∧/∨ swapped.
 A position outside the word (`WordPositions.at` gives None) ends a chain: under finite
 semantics j > K or j < 0, so a window that starts past K makes F and U false and G and R true,
-and a past window is clipped at 0. Cost per operator: (K+1) · (min(b, K) + 1) terms at most,
-linear in K times the window width. `past_depth` is what a past window asks of an unrolling
+and a past window is clipped at 0. Cost per operator: 2 · (K+1) · (min(b, K) + 1) terms at
+most, linear in K times the window width (hash-consing shares the chains cut at K). `past_depth` is what a past window asks of an unrolling
 of the past (b instants back).
 """
 
