@@ -94,7 +94,9 @@ def check(spec: Path = SpecArg, scene: Path | None = SceneOpt,
     def body() -> int:
         program = _load(spec, scene, const).program
         n, v = len(program.constraints), len(program.table.vars)
-        print(f"{spec}: ok ({v} variable{'s' * (v != 1)}, {n} constraint{'s' * (n != 1)})")
+        m = len(program.properties)
+        props = f", {m} propert{'ies' if m != 1 else 'y'}" if m else ""
+        print(f"{spec}: ok ({v} variable{'s' * (v != 1)}, {n} constraint{'s' * (n != 1)}{props})")
         return exitcodes.SUCCESS
 
     guarded(body, timeout=timeout, max_memory=max_memory)

@@ -56,7 +56,7 @@ def holds(f: Formula, tr: Trace, i: int, K: int) -> bool:
                    for j in range(i, K + 1))
     if op == "S":
         return any(holds(f[2], tr, j, K) and all(holds(f[1], tr, k, K) for k in range(j + 1, i + 1))
-                   for j in range(0, i + 1))
+                   for j in range(i + 1))
     a, b = f[1], f[2]
     future = [j for j in range(i + a, i + b + 1) if j <= K]  # some j in [i+a, i+b], j <= K
     past = [j for j in range(i - b, i - a + 1) if j >= 0]    # some j in [i-b, i-a], j >= 0
@@ -277,16 +277,16 @@ def error_of(spec: str) -> CosmopError:
 
 
 @pytest.mark.parametrize(("spec", "message", "column"), [
-    ("spec F[3,1] p\n", "the window [3, 1] of `F` is empty: its start 3 is after its end 1; "
-     "write [1, 3]", 8),
-    ("spec p U[N+2,N] q\n", "the window [4, 2] of `U` is empty: its start 4 is after its end 2; "
-     "write [2, 4]", 10),
-    ("spec F[c,3] p\n", "the start of a window must be a constant natural number (a literal or "
-     "a named constant), but `c` is not known at compile time", 8),
-    ("spec G[0,c+1] p\n", "the end of a window must be a constant natural number (a literal or "
-     "a named constant), but `c+1` is not known at compile time", 10),
-    ("spec O[0.5,2] p\n", "the start of a window must be a natural number (0, 1, 2, ...), not "
-     "`0.5` = 1/2", 8),
+    ("spec F[3,1] p\n", ("the window [3, 1] of `F` is empty: its start 3 is after its end 1; "
+     "write [1, 3]"), 8),
+    ("spec p U[N+2,N] q\n", ("the window [4, 2] of `U` is empty: its start 4 is after its end 2; "
+     "write [2, 4]"), 10),
+    ("spec F[c,3] p\n", ("the start of a window must be a constant natural number (a literal or "
+     "a named constant), but `c` is not known at compile time"), 8),
+    ("spec G[0,c+1] p\n", ("the end of a window must be a constant natural number (a literal or "
+     "a named constant), but `c+1` is not known at compile time"), 10),
+    ("spec O[0.5,2] p\n", ("the start of a window must be a natural number (0, 1, 2, ...), not "
+     "`0.5` = 1/2"), 8),
     ("spec X[1,2] p\n", "`X` takes no window [a, b]; only F, G, O, H, U, R, S and T do", 6),
     ("spec p W[1,2] q\n", "`W` takes no window [a, b]; only F, G, O, H, U, R, S and T do", 8),
     ("spec F[0,Nn] p\n", "unknown name `Nn`", 10),

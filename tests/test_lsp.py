@@ -198,7 +198,7 @@ def test_hover_shows_types_index_sets_definitions_constants_and_operators(
     assert hover("helper") == ("```cltl\ndef helper := count >= 0\n```\n\nparameters: none\n\n"
                                "*definition*, declared in `lib.cltl`")
     assert hover("U F") == ("`φ U ψ` (until): ψ holds at some i ≥ k, and φ at every instant "
-                            "from k before i")
+                            "from k before i; `φ U[a,b] ψ`: with i in k+a..k+b")
     assert hover("lo <=") == "`lo`: parameter name (local)"
 
 

@@ -20,7 +20,14 @@ from ..checks.symbols import SymbolTable, VarInfo, resolve_set, suggest
 from ..checks.windows import check_window, window_bound
 from ..errors import InputError, InternalError, NameError_, TypeError_
 from ..ir import program as P
-from ..ir.nodes import BINARY_TEMPORAL, INTERVAL_TEMPORAL, UNARY_TEMPORAL, Interner, Node, walk_postorder
+from ..ir.nodes import (
+    BINARY_TEMPORAL,
+    INTERVAL_TEMPORAL,
+    UNARY_TEMPORAL,
+    Interner,
+    Node,
+    walk_postorder,
+)
 from ..ir.types import BOOL, INT, REAL, Type, enum_type, join_numeric
 from ..scene.model import Scene
 from ..source import Span

@@ -19,6 +19,8 @@ of the past (b instants back).
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 from ..errors import InternalError
 from ..ir.nodes import INTERVAL_PAST, Node
 from ..smt.terms import Term, TermBuilder
@@ -66,19 +68,23 @@ def _reach(b: TermBuilder, word: WordPositions, row: list[Term], i: int, lo: int
     return b.or_(parts) if any_ else b.and_(parts)
 
 
-def _f(b, word, kids, i, lo, hi):
+def _f(b: TermBuilder, word: WordPositions, kids: list[list[Term]], i: int, lo: int,
+       hi: int) -> Term:
     return _reach(b, word, kids[0], i, lo, hi, 1, True)
 
 
-def _g(b, word, kids, i, lo, hi):
+def _g(b: TermBuilder, word: WordPositions, kids: list[list[Term]], i: int, lo: int,
+       hi: int) -> Term:
     return _reach(b, word, kids[0], i, lo, hi, 1, False)
 
 
-def _o(b, word, kids, i, lo, hi):
+def _o(b: TermBuilder, word: WordPositions, kids: list[list[Term]], i: int, lo: int,
+       hi: int) -> Term:
     return _reach(b, word, kids[0], i, lo, hi, -1, True)
 
 
-def _h(b, word, kids, i, lo, hi):
+def _h(b: TermBuilder, word: WordPositions, kids: list[list[Term]], i: int, lo: int,
+       hi: int) -> Term:
     return _reach(b, word, kids[0], i, lo, hi, -1, False)
 
 
@@ -92,30 +98,42 @@ def _chain(b: TermBuilder, word: WordPositions, phi: list[Term], psi: list[Term]
     ends = [first + step * v for v in range(hi - lo + 1)]
     ends = [m for m in ends if word.at(psi, m) is not None]
     join, meet = (b.and2, b.or2) if dual else (b.or2, b.and2)
-    acc = word.at(psi, ends[-1])
+    acc = _inside(word.at(psi, ends[-1]))
     for m in reversed(ends[:-1]):
-        acc = join(word.at(psi, m), meet(word.at(phi, m), acc))
-    stretch = [word.at(phi, i + step * k) for k in range(lo)]
+        acc = join(_inside(word.at(psi, m)), meet(_inside(word.at(phi, m)), acc))
+    stretch = [_inside(word.at(phi, i + step * k)) for k in range(lo)]
     if dual:  # ¬(⋀ ¬φ) = ⋁ φ over the stretch
         return b.or2(b.or_(stretch), acc) if stretch else acc
     return b.and2(b.and_(stretch), acc) if stretch else acc
 
 
-def _u(b, word, kids, i, lo, hi):
+def _inside(x: Term | None) -> Term:
+    """A position the caller knows is in the word."""
+    if x is None:
+        raise InternalError("internal: a window's chain left the word")
+    return x
+
+
+def _u(b: TermBuilder, word: WordPositions, kids: list[list[Term]], i: int, lo: int,
+       hi: int) -> Term:
     return _chain(b, word, kids[0], kids[1], i, lo, hi, 1, False)
 
 
-def _r(b, word, kids, i, lo, hi):
+def _r(b: TermBuilder, word: WordPositions, kids: list[list[Term]], i: int, lo: int,
+       hi: int) -> Term:
     return _chain(b, word, kids[0], kids[1], i, lo, hi, 1, True)
 
 
-def _s(b, word, kids, i, lo, hi):
+def _s(b: TermBuilder, word: WordPositions, kids: list[list[Term]], i: int, lo: int,
+       hi: int) -> Term:
     return _chain(b, word, kids[0], kids[1], i, lo, hi, -1, False)
 
 
-def _t(b, word, kids, i, lo, hi):
+def _t(b: TermBuilder, word: WordPositions, kids: list[list[Term]], i: int, lo: int,
+       hi: int) -> Term:
     return _chain(b, word, kids[0], kids[1], i, lo, hi, -1, True)
 
 
-_WINDOW_RULES = {"F[]": _f, "G[]": _g, "O[]": _o, "H[]": _h,
-                 "U[]": _u, "R[]": _r, "S[]": _s, "T[]": _t}
+_Rule = Callable[[TermBuilder, WordPositions, list[list[Term]], int, int, int], Term]
+_WINDOW_RULES: dict[str, _Rule] = {"F[]": _f, "G[]": _g, "O[]": _o, "H[]": _h,
+                                   "U[]": _u, "R[]": _r, "S[]": _s, "T[]": _t}
