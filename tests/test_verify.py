@@ -198,3 +198,17 @@ def test_the_help_states_the_exit_codes(cli) -> None:
     text = " ".join(cli("verify", "--help").stdout.split())
     assert ("Exit 0 every property holds, 1 some property is violated, 2 usage or input error, "
             "3 unknown or timeout, 4 internal error or certification failure.") in text
+
+
+def test_a_resource_limit_exits_3(cli, spec: Path) -> None:
+    run = cli("verify", spec, "--bound", "3", "--max-terms", "5")
+    assert run.exit_code == 3
+    assert run.stderr == ("error: the encoding grew past the limit of 5 terms (7 so far at bound "
+                          "3); raise it with --max-terms N or lower the bound\n")
+
+
+def test_the_spec_bound_line_is_the_default_bound(cli, spec_file) -> None:
+    path = spec_file(MODEL + "bound 2\nproperty never_p := G !p\n")
+    doc = json.loads(cli("verify", path, "-f", "json").stdout)
+    assert doc["bound"] == 2
+    assert rows(doc["properties"][0]["counterexample"]) == the_trace(2)
