@@ -311,3 +311,51 @@ def test_the_formatter_prints_windows_in_one_layout() -> None:
     assert format_checked(Source("w.cltl", src)).splitlines()[-1] == (
         "spec F[1, N] p & p U[0, 2] q & O[0, N + 1](p | q) & F[2, 3] p")
 
+
+
+# ---- a bug in the lowering of a window is caught, never answered ----
+def _until_ignoring_phi(b, word, kids, i, lo, hi):
+    from cosmop_lang.temporal import windows
+
+    return windows._chain(b, word, [b.true] * len(kids[0]), kids[1], i, lo, hi, 1, False)
+
+
+def _eventually_first_instant_only(b, word, kids, i, lo, hi):
+    from cosmop_lang.temporal import windows
+
+    return windows._reach(b, word, kids[0], i, lo, lo, 1, True)
+
+
+def test_a_window_lowered_wrong_is_stopped_by_certification(cli, spec_file, monkeypatch) -> None:
+    from cosmop_lang.temporal import windows
+
+    spec = spec_file(DECLS + "spec (p U[2,2] q) & !p\n")
+    assert cli("solve", spec, "--bound", "2").exit_code == 1  # unsat, correctly
+    monkeypatch.setitem(windows._WINDOW_RULES, "U[]", _until_ignoring_phi)
+    run = cli("solve", spec, "--bound", "2")
+    assert run.exit_code == 4
+    assert "certification failed: the solver's model violates spec 1" in run.stderr
+
+
+def test_a_window_lowered_wrong_is_stopped_by_the_unsat_check(cli, spec_file, monkeypatch
+                                                              ) -> None:
+    from cosmop_lang.temporal import windows
+
+    spec = spec_file(DECLS + "spec F[1,2] p & !X p\n")
+    assert cli("solve", spec, "--bound", "2").exit_code == 0  # sat, correctly
+    monkeypatch.setitem(windows._WINDOW_RULES, "F[]", _eventually_first_instant_only)
+    run = cli("solve", spec, "--bound", "2", "--verify", "all")
+    assert run.exit_code == 4
+    assert "unsat check failed: yices answered unsat within bound 2" in run.stderr
+
+
+def test_a_wrong_counterexample_of_verify_is_stopped_by_certification(cli, spec_file, monkeypatch
+                                                                     ) -> None:
+    from cosmop_lang.temporal import windows
+
+    spec = spec_file(DECLS + "init !p & X !p & X X p\nproperty reach := F[1,2] p\n")
+    assert cli("verify", spec, "--bound", "2").exit_code == 0  # holds, correctly
+    monkeypatch.setitem(windows._WINDOW_RULES, "F[]", _eventually_first_instant_only)
+    run = cli("verify", spec, "--bound", "2")
+    assert run.exit_code == 4
+    assert "certification failed" in run.stderr
