@@ -248,10 +248,18 @@ class Lowering:
         return out
 
     def _window(self, n: Node) -> list[Term]:
-        """F[a,b] G[a,b] U[a,b] R[a,b] O[a,b] H[a,b] S[a,b] T[a,b]: `temporal.windows`."""
-        from .windows import WordPositions, lower_window
+        """F[a,b] G[a,b] U[a,b] R[a,b] O[a,b] H[a,b] S[a,b] T[a,b]: `temporal.windows`, over
+        the positions of `word_positions`."""
+        from .windows import lower_window
 
-        return lower_window(self.b, WordPositions(self.K), n, self._kids(n))
+        return lower_window(self.b, self.word_positions(), n, self._kids(n))
+
+    def word_positions(self) -> Any:
+        """The positions of the word a window may look at (`temporal.windows.WordPositions`:
+        0..K under finite semantics)."""
+        from .windows import WordPositions
+
+        return WordPositions(self.K)
 
     # terms
     def _num(self, n: Node) -> list[Value]:
