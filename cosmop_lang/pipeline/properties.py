@@ -19,6 +19,7 @@ from typing import Any
 
 from .. import exitcodes, limits
 from ..backends.registry import default_backend, get_backend
+from ..deep import deep
 from ..errors import UsageError
 from ..ir import program as P
 from ..ir.constraints import Constraint, Program
@@ -119,6 +120,7 @@ def _property_decl(program: Program, name: str) -> P.PropertyDecl:
     raise UsageError(f"no property `{name}`")  # pragma: no cover - names come from the program
 
 
+@deep
 def verify_properties(program: Program, request: VerifyRequest | None = None) -> VerifyResult:
     """Check every property of `program` as `request` says (see the module docstring)."""
     request = request or VerifyRequest()
