@@ -102,17 +102,3 @@ def comparable(record: dict[str, Any]) -> dict[str, Any]:
     """A record without what differs between two runs of the same task (timings, worker,
     retried): two executions of one task give equal `comparable` records."""
     return {k: v for k, v in record.items() if k not in ("timings", "worker", "retried")}
-
-
-def write_atomic(path: Path, data: bytes) -> None:
-    """Write a whole file: a temp file beside it, fsync, rename."""
-    tmp = path.with_name(f".{path.name}.tmp{os.getpid()}")
-    try:
-        with open(tmp, "wb") as f:
-            f.write(data)
-            f.flush()
-            os.fsync(f.fileno())
-        os.replace(tmp, path)
-    except OSError as e:
-        tmp.unlink(missing_ok=True)
-        raise UsageError(f"cannot write {path}: {e.strerror or e}") from None

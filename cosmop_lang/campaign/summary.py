@@ -15,7 +15,7 @@ from pathlib import Path
 from typing import Any
 
 from .. import exitcodes
-from .results import write_atomic
+from ..outputs import write_bytes_atomic as write_atomic
 
 
 def summary_paths(results: Path) -> dict[str, Path]:

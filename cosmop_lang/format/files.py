@@ -8,14 +8,13 @@ written. `format_paths` is `cosmopc fmt`: in place, `--check` or `--diff`.
 from __future__ import annotations
 
 import difflib
-import os
-import tempfile
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 from pathlib import Path
 
 from .. import exitcodes
-from ..errors import CosmopError, FileError, InternalError
+from ..errors import CosmopError, InternalError
+from ..outputs import write_text_atomic
 from ..source import Source
 from .layout import format_source
 from .verify import module_key
@@ -53,27 +52,9 @@ def format_checked(source: Source) -> str:
 
 
 def write_atomically(path: Path, text: str) -> None:
-    """Replace the file at `path` (a symlink's target) with `text`: a temporary file in the same
-    folder, flushed to disk, renamed over it; the file's permissions are kept."""
-    target = Path(os.path.realpath(path))
-    try:
-        mode = target.stat().st_mode & 0o7777
-        fd, tmp = tempfile.mkstemp(dir=target.parent, prefix=f".{target.name}.", suffix=".tmp")
-    except OSError as e:
-        raise FileError(f"cannot write file: {e.strerror or e}", path=str(path)) from None
-    try:
-        with os.fdopen(fd, "wb") as f:
-            f.write(text.encode("utf-8"))
-            f.flush()
-            os.fsync(f.fileno())
-        os.chmod(tmp, mode)
-        os.replace(tmp, target)
-    except OSError as e:
-        try:
-            os.unlink(tmp)
-        except OSError:
-            pass
-        raise FileError(f"cannot write file: {e.strerror or e}", path=str(path)) from None
+    """Replace the file at `path` (a symlink's target) with `text`, atomically, its permissions
+    kept (`outputs.write_text_atomic`)."""
+    write_text_atomic(path, text)
 
 
 @dataclass
