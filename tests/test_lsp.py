@@ -488,3 +488,16 @@ def test_lsp_rejects_a_bad_tcp_address() -> None:
                             cwd=ROOT, check=False, capture_output=True, text=True, timeout=60)
     assert result.returncode == 2
     assert result.stderr == "error: --tcp takes HOST:PORT, not 'nowhere'\n"
+
+
+def test_a_property_is_in_the_outline_and_its_name_is_found(client: LspClient,
+                                                            workspace: Path) -> None:
+    path = workspace / "props.cltl"
+    text = "var p: bool\nbound 3\nspec F p\nproperty eventually_p := F p\n"
+    path.write_text(text, encoding="utf-8")
+    uri = client.open(path)
+    assert client.diagnostics(uri) == []
+    symbols = client.result("textDocument/documentSymbol", {"textDocument": {"uri": uri}})
+    assert [(s["name"], s["kind"]) for s in symbols] == [
+        ("p", 13), ("bound", 16), ("spec 1", 24), ("eventually_p", 7)]
+    assert symbols[3]["selectionRange"] == rng(text, "eventually_p")

@@ -139,7 +139,10 @@ class _Indexer:
             self.formula(decl.body, scope)
         elif isinstance(decl, P.SceneDecl):
             self.declare(decl.name, decl.span.start, decl.span.end, "scene", decl)
-        elif isinstance(decl, (P.SpecDecl, P.FrameDecl, P.InitDecl, P.PropertyDecl)):
+        elif isinstance(decl, P.PropertyDecl):
+            self.declare(decl.name, decl.span.start, decl.span.end, "property", decl)
+            self.formula(decl.formula, {})
+        elif isinstance(decl, (P.SpecDecl, P.FrameDecl, P.InitDecl)):
             self.formula(decl.formula, {})
         elif isinstance(decl, P.BoundDecl):
             self.formula(decl.value, {})

@@ -365,6 +365,7 @@ _SYMBOL_KINDS = {
     P.SpecDecl: T.SymbolKind.Event, P.InitDecl: T.SymbolKind.Event,
     P.FrameDecl: T.SymbolKind.Event, P.BoundDecl: T.SymbolKind.Number,
     P.ImportDecl: T.SymbolKind.Module, P.SceneDecl: T.SymbolKind.Namespace,
+    P.PropertyDecl: T.SymbolKind.Property,
 }
 
 
