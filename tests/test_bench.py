@@ -33,9 +33,9 @@ def test_rows_are_the_papers_tables() -> None:
     assert [(r.rooms, r.K) for r in bench.TABLES["III"]] == [(9, 50), (25, 50), (49, 50), (81, 50)]
     assert [(r.rooms, r.K) for r in bench.TABLES["IV"]] == [(25, k) for k in (26, 32, 38, 44, 50)]
     assert [(r.rooms, r.K) for r in bench.TABLES["V"]] == [
-        (n * n, 6 * n - 4) for n in (*range(3, 10), 11, 13, 15)]
+        (n * n, 6 * n - 4) for n in (*range(3, 10), 11, 13, 15, 17, 20)]
     # the paper's rows carry its figures; the rows past it (n > 9) none
-    assert [r.paper_ms is None for r in bench.TABLES["V"]] == [False] * 7 + [True] * 3
+    assert [r.paper_ms is None for r in bench.TABLES["V"]] == [False] * 7 + [True] * 5
     assert all(r.size_m == 32 for t in ("III", "IV", "V") for r in bench.TABLES[t])
     assert bench.TABLES["III"][-1].paper_ms == 3994.1
     assert bench.rows_for(["ii", "V"], quick=True) == [bench.TABLES["II"][0], bench.TABLES["V"][0]]

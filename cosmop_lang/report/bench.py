@@ -114,10 +114,12 @@ TABLES: dict[str, list[Row]] = {
         Row("V", 32, 49, 38, 856.2, 0.63),
         Row("V", 32, 64, 44, 1126.9, 0.26),
         Row("V", 32, 81, 50, 3909.3, 1.7),
-        # past the paper: up to a 15 x 15 grid
+        # past the paper: up to a 20 x 20 grid
         Row("V", 32, 121, 62, None, None),
         Row("V", 32, 169, 74, None, None),
         Row("V", 32, 225, 86, None, None),
+        Row("V", 32, 289, 98, None, None),
+        Row("V", 32, 400, 116, None, None),
     ],
 }
 
