@@ -506,21 +506,26 @@ def _on_big_stack(fn: Callable[[], str]) -> str:
     result: list[Union[str, BaseException]] = []
 
     def run() -> None:
-        old = sys.getrecursionlimit()
         try:
-            sys.setrecursionlimit(max(old, 2_000_000))
             result.append(fn())
         except BaseException as exc:   # re-raised in the caller's thread
             result.append(exc)
 
+    # the recursion limit is global: it goes back once the big-stack thread is done, so the
+    # caller's normal stack never runs with it
+    old_limit = sys.getrecursionlimit()
     size = threading.stack_size()
-    threading.stack_size(512 * 1024 * 1024)
+    sys.setrecursionlimit(max(old_limit, 1_000_000))
     try:
-        worker = threading.Thread(target=run, name="black-syntax")
-        worker.start()
+        threading.stack_size(512 * 1024 * 1024)
+        try:
+            worker = threading.Thread(target=run, name="black-syntax")
+            worker.start()
+        finally:
+            threading.stack_size(size)
+        worker.join()
     finally:
-        threading.stack_size(size)
-    worker.join()
+        sys.setrecursionlimit(old_limit)
     if isinstance(result[0], BaseException):
         raise result[0]
     return result[0]
