@@ -21,7 +21,7 @@ are spread (all 149 `LRA/scalable_2` files divide by a variable, so LRA is `scal
     sh benchmarks/build_black.sh /path/to/black-src           # BLACK, from source
     nice -n 10 python benchmarks/black_compare.py --black /path/to/black-src/build/black \\
         --formulas /path/to/black-src/benchmarks/formulas --out benchmarks/results/black \\
-        [--sample N] [--budget SECONDS] [--timeout 60] [--cosmopc PATH]
+        [--sample N] [--budget SECONDS] [--timeout 60] [--cosmopc PATH] [--cosmopc-arg=ARG]
 
 Results go to OUT/results.jsonl (one line per case; a re-run resumes, skipping the cases
 already there) and OUT/summary.md (the table printed at the end). `--sample N` runs a
@@ -211,9 +211,10 @@ def run_black(black: str, formula: Path, case: Case, timeout: float) -> Run:
     return Run(answer, wall, cpu, rss, first)
 
 
-def run_cosmopc(cosmopc: str, spec: Path, case: Case, timeout: float) -> Run:
+def run_cosmopc(cosmopc: str, spec: Path, case: Case, timeout: float,
+                extra: tuple[str, ...] = ()) -> Run:
     argv = [cosmopc, "solve", str(spec), "--bound", "auto", "--min-bound", "0",
-            "--max-bound", str(case.bound)]
+            "--max-bound", str(case.bound), *extra]
     rc, out, err, wall, cpu, rss = run_process(argv, timeout)
     lines = [ln for ln in out.splitlines() if ln and not ln.startswith("bound search:")]
     first = lines[0] if lines else err.strip()[:200]
@@ -224,7 +225,7 @@ def run_cosmopc(cosmopc: str, spec: Path, case: Case, timeout: float) -> Run:
 
 
 def run_all(cases: list[tuple[Case, str]], black: str, cosmopc: str, root: Path, out: Path,
-            timeout: float, budget: Optional[float]) -> list[dict]:
+            timeout: float, budget: Optional[float], extra: tuple[str, ...] = ()) -> list[dict]:
     out.mkdir(parents=True, exist_ok=True)
     specs = out / "cltl"
     specs.mkdir(exist_ok=True)
@@ -252,9 +253,9 @@ def run_all(cases: list[tuple[Case, str]], black: str, cosmopc: str, root: Path,
             # side by side: alternate which tool goes first
             if i % 2 == 0:
                 b = run_black(black, formula, case, timeout)
-                c = run_cosmopc(cosmopc, spec, case, timeout)
+                c = run_cosmopc(cosmopc, spec, case, timeout, extra)
             else:
-                c = run_cosmopc(cosmopc, spec, case, timeout)
+                c = run_cosmopc(cosmopc, spec, case, timeout, extra)
                 b = run_black(black, formula, case, timeout)
             row = {**asdict(case), "black": asdict(b), "cosmopc": asdict(c),
                    "formula_bytes": formula.stat().st_size, "cltl_bytes": len(text.encode()),
@@ -349,6 +350,9 @@ def main(argv: Optional[list[str]] = None) -> int:
                    help="run a stratified subset of about this many cases")
     p.add_argument("--budget", type=float, default=None,
                    help="stop starting new cases after this many seconds")
+    p.add_argument("--cosmopc-arg", action="append", default=[], metavar="ARG",
+                   help="one more argument for every `cosmopc solve` (repeatable), e.g. "
+                   "--cosmopc-arg=--verify=sat to see what the unsat checks cost")
     p.add_argument("--list", action="store_true", help="print the cases and stop")
     args = p.parse_args(argv)
 
@@ -363,7 +367,7 @@ def main(argv: Optional[list[str]] = None) -> int:
     load0 = os.getloadavg()
     t0 = time.monotonic()
     rows = run_all(cases, args.black, args.cosmopc, args.formulas, args.out, args.timeout,
-                   args.budget)
+                   args.budget, tuple(args.cosmopc_arg))
     text = summary(rows, len(cases), args.timeout)
     text += (f"\nload average {load0[0]:.2f} {load0[1]:.2f} {load0[2]:.2f} at the start, "
              f"{' '.join(f'{x:.2f}' for x in os.getloadavg())} at the end; "
