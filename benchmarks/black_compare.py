@@ -44,11 +44,10 @@ import threading
 import time
 from dataclasses import asdict, dataclass
 from pathlib import Path
-from typing import Optional
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-from black_syntax import Unsupported, translate  # noqa: E402
+from black_syntax import Unsupported, translate
 
 BOUNDS = (5, 10, 20)
 SIZE_CAP = 50_000
@@ -87,7 +86,7 @@ def spread(items: list, n: int) -> list:
     return [items[(i * len(items)) // n] for i in range(n)]
 
 
-def _translatable(root: Path, rel: str, sort: str) -> Optional[str]:
+def _translatable(root: Path, rel: str, sort: str) -> str | None:
     path = root / rel
     try:
         return translate(path.read_text(encoding="utf-8"), "int" if sort == "bool" else sort)
@@ -225,7 +224,7 @@ def run_cosmopc(cosmopc: str, spec: Path, case: Case, timeout: float,
 
 
 def run_all(cases: list[tuple[Case, str]], black: str, cosmopc: str, root: Path, out: Path,
-            timeout: float, budget: Optional[float], extra: tuple[str, ...] = ()) -> list[dict]:
+            timeout: float, budget: float | None, extra: tuple[str, ...] = ()) -> list[dict]:
     out.mkdir(parents=True, exist_ok=True)
     specs = out / "cltl"
     specs.mkdir(exist_ok=True)
@@ -270,7 +269,7 @@ def run_all(cases: list[tuple[Case, str]], black: str, cosmopc: str, root: Path,
     return rows
 
 
-def agrees(row: dict) -> Optional[bool]:
+def agrees(row: dict) -> bool | None:
     """True/False when both answered, None when either timed out or failed."""
     a, b = row["black"]["answer"], row["cosmopc"]["answer"]
     if a in ("sat", "none") and b in ("sat", "none"):
@@ -298,21 +297,21 @@ def summary(rows: list[dict], selected: int, timeout: float) -> str:
         "",
         "| measure | value | target |",
         "|---|---:|---:|",
-        f"| geometric-mean time ratio cosmopc/BLACK, all cases ({len(both)}) | "
-        f"{gmean(list(ratio.values())):.2f} | <= 1.5 |",
-        f"| median ratio, all cases | "
-        f"{statistics.median(ratio.values()) if ratio else float('nan'):.2f} | |",
+        (f"| geometric-mean time ratio cosmopc/BLACK, all cases ({len(both)}) | "
+         f"{gmean(list(ratio.values())):.2f} | <= 1.5 |"),
+        (f"| median ratio, all cases | "
+         f"{statistics.median(ratio.values()) if ratio else float('nan'):.2f} | |"),
         f"| cases where cosmopc is faster | {faster} of {len(both)} | |",
-        f"| geometric-mean ratio where BLACK needs >= 0.5 s ({len(slow)}) | "
-        f"{gmean([ratio[r['id']] for r in slow]):.2f} | <= 0.5 |",
+        (f"| geometric-mean ratio where BLACK needs >= 0.5 s ({len(slow)}) | "
+         f"{gmean([ratio[r['id']] for r in slow]):.2f} | <= 0.5 |"),
         f"| worst ratio where BLACK needs >= 0.2 s ({len(mid)}) | "
         + (f"{ratio[worst['id']]:.2f} ({worst['id']}, BLACK {worst['black']['wall']:.2f} s, "
            f"cosmopc {worst['cosmopc']['wall']:.2f} s)" if worst else "n/a") + " | <= 3 |",
         f"| solved within {timeout:.0f} s: cosmopc | {solved['cosmopc']} of {len(rows)} | all |",
         f"| solved within {timeout:.0f} s: BLACK | {solved['black']} of {len(rows)} | |",
         "",
-        "| family | cases | gm ratio | median BLACK s | median cosmopc s | cosmopc faster | "
-        "sat / none |",
+        ("| family | cases | gm ratio | median BLACK s | median cosmopc s | cosmopc faster | "
+         "sat / none |"),
         "|---|---:|---:|---:|---:|---:|---|",
     ]
     fams: dict[str, list[dict]] = {}
@@ -337,7 +336,7 @@ def summary(rows: list[dict], selected: int, timeout: float) -> str:
     return "\n".join(lines) + "\n"
 
 
-def main(argv: Optional[list[str]] = None) -> int:
+def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("--black", required=True, help="the BLACK binary")
     p.add_argument("--formulas", required=True, type=Path,

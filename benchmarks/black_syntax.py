@@ -28,15 +28,17 @@ import argparse
 import re
 import sys
 import threading
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Callable, Iterator, Optional, Union
 
 # the words cosmop-lang reserves (grammar/cltl.lark spells them out), plus `action`
-RESERVED = frozenset(
-    "F G H M O R S T U W X Y Z abs always and bool bound const def enum eventually exists false "
-    "forall frame historically iff implies import in init int ite last max min next not once or "
-    "prev primitive real release scene set since spec true until var wX wnext wprev action".split()
-)
+RESERVED = frozenset((
+    "F", "G", "H", "M", "O", "R", "S", "T", "U", "W", "X", "Y", "Z", "abs", "always", "and",
+    "bool", "bound", "const", "def", "enum", "eventually", "exists", "false", "forall", "frame",
+    "historically", "iff", "implies", "import", "in", "init", "int", "ite", "last", "max", "min",
+    "next", "not", "once", "or", "prev", "primitive", "real", "release", "scene", "set", "since",
+    "spec", "true", "until", "var", "wX", "wnext", "wprev", "action",
+))
 
 KEYWORDS = {
     "True": ("bool", True), "False": ("bool", False),
@@ -185,7 +187,7 @@ class Parser:
         self.toks = toks
         self.pos = 0
 
-    def peek(self) -> Optional[Tok]:
+    def peek(self) -> Tok | None:
         return self.toks[self.pos] if self.pos < len(self.toks) else None
 
     def consume(self) -> Tok:
@@ -200,7 +202,7 @@ class Parser:
         if tok.kind != kind or tok.value != value:
             raise _Fail(f"expected {value!r}")
 
-    def try_parse(self, fn: Callable[[], Optional[Node]]) -> Optional[Node]:
+    def try_parse(self, fn: Callable[[], Node | None]) -> Node | None:
         pos = self.pos
         try:
             result = fn()
@@ -220,7 +222,7 @@ class Parser:
         return self.binary_rhs(0, self.primary())
 
     @staticmethod
-    def _prec(tok: Optional[Tok]) -> Optional[int]:
+    def _prec(tok: Tok | None) -> int | None:
         return BLACK_PREC[tok.value] if tok is not None and tok.kind == "binary" else None
 
     def binary_rhs(self, prec: int, lhs: Node) -> Node:
@@ -253,7 +255,7 @@ class Parser:
             raise Unsupported(f"`{tok.value}` has no cosmop-lang counterpart")
         raise _Fail(f"expected formula, found {tok.value!r}")
 
-    def relational_atom(self) -> Optional[Node]:
+    def relational_atom(self) -> Node | None:
         lhs = self.term()
         tok = self.peek()
         if tok is None or tok.kind != "rel":
@@ -288,7 +290,7 @@ class Parser:
         return self.term_rhs(0, self.term_primary())
 
     @staticmethod
-    def _tprec(tok: Optional[Tok]) -> Optional[int]:
+    def _tprec(tok: Tok | None) -> int | None:
         return BLACK_TERM_PREC[tok.value] if tok is not None and tok.kind == "term" else None
 
     def term_rhs(self, prec: int, lhs: Node) -> Node:
@@ -503,12 +505,12 @@ def _translate(text: str, sort: str) -> str:
 
 def _on_big_stack(fn: Callable[[], str]) -> str:
     """Run `fn` in a thread with a 512 MB stack: BLACK's files nest thousands deep."""
-    result: list[Union[str, BaseException]] = []
+    result: list[str | BaseException] = []
 
     def run() -> None:
         try:
             result.append(fn())
-        except BaseException as exc:   # re-raised in the caller's thread
+        except BaseException as exc:  # noqa: BLE001 - re-raised in the caller's thread
             result.append(exc)
 
     # the recursion limit is global: it goes back once the big-stack thread is done, so the
@@ -531,7 +533,7 @@ def _on_big_stack(fn: Callable[[], str]) -> str:
     return result[0]
 
 
-def main(argv: Optional[list[str]] = None) -> int:
+def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(description="Translate a BLACK formula file to a .cltl spec.")
     p.add_argument("file")
     p.add_argument("--sort", choices=("int", "real"), default="int",

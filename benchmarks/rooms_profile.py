@@ -31,7 +31,7 @@ class Stage:
     def __init__(self, name: str, rows: list, prof: cProfile.Profile | None = None) -> None:
         self.name, self.rows, self.prof = name, rows, prof
 
-    def __enter__(self) -> "Stage":
+    def __enter__(self) -> Stage:  # noqa: PYI034 - a plain class, never subclassed
         self.t0 = time.perf_counter()
         self.c0 = time.process_time()
         self.k0 = _children_cpu()
@@ -108,8 +108,9 @@ def main(argv: list[str] | None = None) -> int:
     tot = [sum(r[i] for r in rows) for i in (1, 2)]
     print(f"| total | {tot[0]:.3f} | {tot[1]:.3f} |")
     print(f"solver process CPU (user + system, reaped at the session's end): {solver_cpu:.3f} s")
-    print(f"peak RSS: this process {resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024:.0f} MB, "
-          f"largest child {resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024:.0f} MB")
+    own = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+    child = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024
+    print(f"peak RSS: this process {own:.0f} MB, largest child {child:.0f} MB")
     if prof is not None:
         out = io.StringIO()
         stats = pstats.Stats(prof, stream=out).sort_stats("tottime")

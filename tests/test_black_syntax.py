@@ -9,8 +9,9 @@ import pytest
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "benchmarks"))
 
-import cosmop_lang as cl  # noqa: E402
-from black_syntax import Unsupported, translate  # noqa: E402
+from black_syntax import Unsupported, translate
+
+import cosmop_lang as cl
 
 
 def spec_line(text: str, sort: str = "int") -> str:
