@@ -60,6 +60,12 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--profile", type=int, default=0, metavar="N",
                    help="print cProfile's N most expensive functions of the compile stages")
     args = p.parse_args(argv)
+    # run the pipeline's @deep entry points inline, on this thread, so cProfile sees them
+    # (they run themselves on a big-stack thread unless they are on one already)
+    import threading
+
+    threading.current_thread().name = "cosmop-pipeline"
+    threading.stack_size(512 * 1024 * 1024)
     sys.setrecursionlimit(100_000)
 
     from cosmop_lang import api
@@ -115,7 +121,6 @@ def main(argv: list[str] | None = None) -> int:
         out = io.StringIO()
         stats = pstats.Stats(prof, stream=out).sort_stats("tottime")
         stats.print_stats(args.profile)
-        stats.print_callers("acquire")
         print(out.getvalue())
     return 0
 
