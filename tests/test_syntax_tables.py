@@ -30,13 +30,14 @@ def test_the_first_run_writes_the_tables_once_and_the_next_one_reads_them(tmp_pa
     assert run_parse(tmp_path) == "2"
     files = sorted(p.name for p in tmp_path.iterdir())
     tables = [name for name in files if name.endswith(".lark")]
+    plain = [name for name in files if name.endswith(".tables")]  # the driver's (syntax.tables)
     assert len(tables) == 1 and tables[0].startswith("cltl-")
-    assert files == sorted([tables[0], f".{tables[0][:-len('.lark')]}.lock"])
-    table = tmp_path / tables[0]
-    written = table.stat().st_mtime_ns
+    assert len(plain) == 1 and plain[0].startswith("cltl-")
+    assert files == sorted([tables[0], plain[0], f".{tables[0][:-len('.lark')]}.lock"])
+    written = [(tmp_path / name).stat().st_mtime_ns for name in (tables[0], plain[0])]
     assert run_parse(tmp_path) == "2"
     assert sorted(p.name for p in tmp_path.iterdir()) == files
-    assert table.stat().st_mtime_ns == written
+    assert [(tmp_path / name).stat().st_mtime_ns for name in (tables[0], plain[0])] == written
 
 
 def test_a_changed_grammar_gets_tables_of_its_own(tmp_path: Path,

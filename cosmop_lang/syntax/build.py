@@ -1,7 +1,7 @@
 """Text to the surface AST: declarations (`ir.program`) holding expression `Node`s.
 
-`AstBuilder` is a Lark `Transformer` with one method per rule of `grammar/cltl.lark`, embedded
-in the LALR parser: each method runs when its rule is reduced and gets the values already built
+`AstBuilder` has one method per rule of `grammar/cltl.lark`, embedded in the LALR parser (the
+plain tables' driver, `syntax.driver`, or Lark's own loop): each method runs when its rule is reduced and gets the values already built
 for the rule's children (every token kept), so no parse tree is built and nothing recurses:
 parentheses nested 100,000 deep are no problem. A node's span runs from its first to its last
 token, parentheses around an operand included in its parent's span but not in its own; chains
@@ -16,19 +16,19 @@ import threading
 from dataclasses import dataclass
 from fractions import Fraction
 from functools import cache
-from typing import Any
-
-from lark import Lark, Token, Transformer
-from lark.exceptions import UnexpectedInput
-from lark.utils import TextSlice
+from typing import TYPE_CHECKING, Any
 
 from ..errors import CosmopError, InputError
 from ..ir import program as P
 from ..ir.nodes import BINARY_TEMPORAL, INTERVAL_TEMPORAL, Node
 from ..source import Source, Span
-from .messages import syntax_error
 from .numbers import MAX_DIGITS, NumberTooLarge, parse_exact
-from .parser import build_parser
+
+if TYPE_CHECKING:
+    from lark import Lark
+    from lark.utils import TextSlice
+
+    from .driver import Driver
 
 _WORD_OPS = {
     "not": "not", "!": "not", "eventually": "F", "always": "G", "once": "O",
@@ -50,7 +50,37 @@ def parse_decls(source: Source, part: TextSlice | None = None,
                 ) -> tuple[list[P.Decl], list[CosmopError]]:
     """The declarations of a text (or of the `part` of it given) and the errors found in them;
     a syntax error stops the parse (it is then the only error, and no declaration is returned).
-    """
+
+    The plain tables' driver (`syntax.driver`) parses first; a text it does not take is parsed
+    again by Lark, whose error is the one reported, so both ways give the same answers."""
+    fast = _fast()
+    if fast is not None:
+        with _LOCK:
+            driver, builder = fast
+            builder.source, builder.errors = source, []
+            collecting = gc.isenabled()
+            gc.disable()  # see below
+            try:
+                if part is None:
+                    decls = driver.parse(source.text)
+                else:
+                    decls = driver.parse(part.text, part.start, part.end)
+                return decls, builder.errors
+            except _not_parsed():
+                pass
+            finally:
+                if collecting:
+                    gc.enable()
+                builder.errors, builder.source = [], None
+    return _parse_with_lark(source, part)
+
+
+def _parse_with_lark(source: Source, part: TextSlice | None,
+                     ) -> tuple[list[P.Decl], list[CosmopError]]:
+    from lark.exceptions import UnexpectedInput
+
+    from .messages import syntax_error
+
     engine = _engine()
     with engine.lock:
         builder = engine.builder
@@ -72,6 +102,35 @@ def parse_decls(source: Source, part: TextSlice | None = None,
     return decls, errors
 
 
+def _not_parsed() -> type[Exception]:
+    from .driver import NotParsed
+
+    return NotParsed
+
+
+#: one parse at a time on the driver's builder
+_LOCK = threading.Lock()
+
+
+@cache
+def _fast() -> tuple[Driver, AstBuilder] | None:
+    """The driver over the plain tables (made from Lark's on the first run), or None if the
+    grammar needs Lark's own loop."""
+    from .driver import Driver
+    from .grammar_source import OPTIONS_KEY, cache_folder, grammar_text
+    from .tables import build_tables, load_tables, save_tables
+
+    builder = AstBuilder()
+    grammar, folder = grammar_text(), cache_folder()
+    tables = load_tables(grammar, OPTIONS_KEY, folder)
+    if tables is None:
+        tables = build_tables(_engine().parser, builder, grammar, OPTIONS_KEY)
+        if tables is None:
+            return None
+        save_tables(tables, folder)
+    return Driver(tables, builder), builder
+
+
 @dataclass
 class _Engine:
     parser: Lark
@@ -81,6 +140,9 @@ class _Engine:
 
 @cache
 def _engine() -> _Engine:
+    """Lark's parser of the grammar with the builder embedded (for errors, and the tables)."""
+    from .parser import build_parser
+
     builder = AstBuilder()
     return _Engine(build_parser(builder), builder, threading.Lock())
 
@@ -108,25 +170,26 @@ class _Chain:
 def _start(item: Any) -> int:
     if isinstance(item, Node):
         return item.span.start  # type: ignore[union-attr]
-    return item.start_pos if isinstance(item, Token) else item.start  # type: ignore[no-any-return]
+    return item.start_pos if isinstance(item, str) else item.start  # type: ignore[no-any-return]
 
 
 def _end(item: Any) -> int:
     if isinstance(item, Node):
         return item.span.end  # type: ignore[union-attr]
-    return item.end_pos if isinstance(item, Token) else item.end  # type: ignore[no-any-return]
+    return item.end_pos if isinstance(item, str) else item.end  # type: ignore[no-any-return]
 
 
 def _names(children: list[Any]) -> list[Node]:
     return [c for c in children if isinstance(c, Node)]
 
 
-class AstBuilder(Transformer):
+class AstBuilder:
     """One method per rule of the grammar (see the module docstring); `source` is the text
-    being parsed, `errors` what the methods found in it."""
+    being parsed, `errors` what the methods found in it. Lark takes it as its `transformer`
+    (any object with the rules' methods); a token is a `str` with offsets, Lark's or the
+    driver's."""
 
     def __init__(self) -> None:
-        super().__init__()
         self.source: Source | None = None
         self.errors: list[CosmopError] = []
 
@@ -228,7 +291,7 @@ class AstBuilder(Transformer):
         return P.PropertyDecl(ch[1].attr, ch[1].span, self.node(ch[3]))
 
     # ---- operators: the token itself ----
-    def _token(self, ch: list[Any]) -> Token:
+    def _token(self, ch: list[Any]) -> str:
         return ch[0]  # type: ignore[no-any-return]
 
     iff_op = imp_op = or_op = and_op = temp_op = un_op = rel_op = add_op = mul_op = _token
@@ -329,7 +392,7 @@ class AstBuilder(Transformer):
                     self.span(ch[0].start_pos, ch[-1].end_pos))
 
     def _arguments(self, ch: list[Any]) -> tuple[Node, ...]:
-        return tuple(self.node(c) for c in ch[2:-1] if c is not None and not isinstance(c, Token))
+        return tuple(self.node(c) for c in ch[2:-1] if c is not None and not isinstance(c, str))
 
     def builtin(self, ch: list[Any]) -> Node:
         return Node("call", self._arguments(ch), str(ch[0]),
@@ -345,5 +408,5 @@ class AstBuilder(Transformer):
                     self.span(_start(path), name.span.end))
 
     def index(self, ch: list[Any]) -> Node:
-        items = (self.node(ch[0]), *(self.node(c) for c in ch[2:-1] if not isinstance(c, Token)))
+        items = (self.node(ch[0]), *(self.node(c) for c in ch[2:-1] if not isinstance(c, str)))
         return Node("index", items, None, self.span(_start(ch[0]), ch[-1].end_pos))

@@ -11,7 +11,6 @@ a keyword token, so a reserved word where a name belongs is a syntax error at th
 from __future__ import annotations
 
 import hashlib
-import os
 import re
 import sys
 from functools import cache
@@ -20,20 +19,14 @@ from typing import Any
 
 from lark import Lark, Transformer
 
-from ..resources import data_dir
+from .grammar_source import cache_folder, grammar_text
 from .lexer import GrammarLexer
 
 #: how the grammar is compiled: every token stays in the children (the builder makes spans of
-#: the first and the last), `[x]` gives None when absent
+#: the first and the last), `[x]` gives None when absent (`grammar_source.OPTIONS_KEY` names it)
 OPTIONS: dict[str, Any] = {
     "parser": "lalr", "lexer": GrammarLexer, "keep_all_tokens": True, "maybe_placeholders": True,
 }
-
-
-@cache
-def grammar_text() -> str:
-    """The text of `grammar/cltl.lark`."""
-    return (data_dir("grammar") / "cltl.lark").read_text(encoding="utf-8")
 
 
 def build_parser(transformer: Transformer | None = None, text: str | None = None) -> Lark:
@@ -69,17 +62,7 @@ def _lock(file: Any) -> None:
 
 
 def _cache_folder() -> Path | None:
-    """`$COSMOP_CACHE_DIR`, else `$XDG_CACHE_HOME/cosmop-lang`, else `~/.cache/cosmop-lang`."""
-    explicit = os.environ.get("COSMOP_CACHE_DIR")
-    if explicit:
-        return Path(explicit)
-    base = os.environ.get("XDG_CACHE_HOME")
-    if base:
-        return Path(base) / "cosmop-lang"
-    try:
-        return Path.home() / ".cache" / "cosmop-lang"
-    except RuntimeError:  # no home folder
-        return None
+    return cache_folder()
 
 
 @cache
