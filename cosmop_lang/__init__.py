@@ -13,7 +13,7 @@ SMT encoding -> backend -> model -> trace/plan -> certification (docs/api.md).
 
 Layers, from the bottom (each part imports only the parts of the layers below it; checked by
 benchmarks/import_graph.py):
-  base: source, errors, exitcodes, deep, procs, resources, outputs, safe_write, wording, backend_names, limits, streams, jsonlines
+  base: cache_dir, source, errors, exitcodes, deep, procs, resources, outputs, safe_write, wording, backend_names, limits, streams, jsonlines
   ir: ir
   front: syntax, scene, examples, format
   files: imports
@@ -29,10 +29,14 @@ benchmarks/import_graph.py):
   commands: run, compiler, api, lsp
   campaigns: campaign
   package: __init__
-  interface: cli_guard, cli_options, cli
+  interface: cli_guard, cli_options, cli, cli_entry
 """
 
-from typing import Any
+from __future__ import annotations
+
+TYPE_CHECKING = False  # (not `typing`'s: importing typing is a third of `cosmopc --help`)
+if TYPE_CHECKING:
+    from typing import Any
 
 __version__ = "0.1.0"
 

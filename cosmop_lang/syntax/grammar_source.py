@@ -3,10 +3,10 @@ file and the plain tables): nothing here imports Lark, so a parse that goes well
 
 from __future__ import annotations
 
-import os
 from functools import cache
 from pathlib import Path
 
+from ..cache_dir import cache_dir
 from ..resources import data_dir
 
 #: how the grammar is compiled (`syntax.parser.OPTIONS`), as part of the tables' key
@@ -20,14 +20,6 @@ def grammar_text() -> str:
 
 
 def cache_folder() -> Path | None:
-    """`$COSMOP_CACHE_DIR`, else `$XDG_CACHE_HOME/cosmop-lang`, else `~/.cache/cosmop-lang`."""
-    explicit = os.environ.get("COSMOP_CACHE_DIR")
-    if explicit:
-        return Path(explicit)
-    base = os.environ.get("XDG_CACHE_HOME")
-    if base:
-        return Path(base) / "cosmop-lang"
-    try:
-        return Path.home() / ".cache" / "cosmop-lang"
-    except RuntimeError:  # no home folder
-        return None
+    """The cache folder (`cache_dir`) as a path."""
+    folder = cache_dir()
+    return None if folder is None else Path(folder)

@@ -41,9 +41,9 @@ class ParseTables:
 
 
 def _key(grammar: str, options: str) -> str:
-    """What the tables depend on: the grammar, the options, Lark (its install), the code that
+    """What the tables depend on, in full (the file holds it, and is used only if it matches;
+    its name has a checksum of it): the grammar, the options, Lark (its install), the code that
     makes them (this module and the lexer's, as installed) and Python."""
-    import hashlib
     from importlib.machinery import PathFinder
 
     spec = PathFinder.find_spec("lark")
@@ -56,8 +56,13 @@ def _key(grammar: str, options: str) -> str:
     here = os.path.dirname(__file__)
     makers = [os.stat(os.path.join(here, f"{name}.py")) for name in ("lexer", "tables")]
     made_by = ":".join(f"{s.st_size}:{s.st_mtime_ns}" for s in makers)
-    text = f"{_FORMAT}\0{grammar}\0{options}\0{lark_id}\0{made_by}\0{sys.version_info[:2]}"
-    return hashlib.sha256(text.encode()).hexdigest()[:24]
+    return f"{_FORMAT}\0{grammar}\0{options}\0{lark_id}\0{made_by}\0{sys.version_info[:2]}"
+
+
+def _file_name(key: str) -> str:
+    import zlib  # (hashlib loads OpenSSL: a tenth of a trivial solve's start-up)
+
+    return f"cltl-{zlib.crc32(key.encode()):08x}.tables"
 
 
 def load_tables(grammar: str, options: str, folder: Any) -> ParseTables | None:
@@ -66,7 +71,7 @@ def load_tables(grammar: str, options: str, folder: Any) -> ParseTables | None:
         return None
     key = _key(grammar, options)
     try:
-        with open(folder / f"cltl-{key}.tables", "rb") as f:
+        with open(folder / _file_name(key), "rb") as f:
             data = marshal.load(f)
     except (OSError, ValueError, EOFError, TypeError):
         return None
@@ -82,7 +87,7 @@ def save_tables(tables: ParseTables, folder: Any) -> None:
     """Write the tables into the cache `folder` (atomically; a failure only costs speed)."""
     if folder is None:
         return
-    path = folder / f"cltl-{tables.key}.tables"
+    path = folder / _file_name(tables.key)
     temp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
     try:
         folder.mkdir(parents=True, exist_ok=True)
