@@ -14,6 +14,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from ..backends.base import Session, SmtProblem
+from ..errors import InternalError
 from ..ir.constraints import Constraint, Program
 from ..ir.nodes import walk_postorder
 from ..ir.types import REAL
@@ -113,6 +114,8 @@ class Encoding:
         self._reach_upto = 0
         self._invariants_sent = 0
         self._invariant_preamble_sent = False
+        #: the instant-by-instant scan (pipeline.incremental), False where it does not apply
+        self._scan: Any = None
 
     # ---- symbols ----
     def lowering(self, K: int) -> Lowering:
@@ -174,7 +177,19 @@ class Encoding:
         """Add the encoding of bound K to `session`, guarded by the selector `_end{K}` ("the
         last instant is K"), sharing every term sent for earlier bounds; return the selector.
 
-        The step invariants' boxes are computed once, up to `reach_upto`."""
+        The step invariants' boxes are computed once, up to `reach_upto`. Bounds added in
+        increasing order extend one encoding instant by instant (`pipeline.incremental`) where
+        the program allows it; otherwise each bound is lowered whole, sharing its terms."""
+        if self._scan is None:
+            from .incremental import InstantScan
+
+            self._scan = InstantScan(self) if InstantScan.applies(self) else False
+        if self._scan:
+            if K <= self._scan.lowering.K:
+                # what the scan asserted for the instants past K would hold at bound K too
+                raise InternalError(f"internal: bound {K} added after bound "
+                                    f"{self._scan.lowering.K} to one session")
+            return self._scan.add_bound(session, K, reach_upto)  # type: ignore[no-any-return]
         lowering = self.lowering(K)
         selector = f"_end{K}"
         b = self.builder

@@ -1,0 +1,87 @@
+"""`--bound auto` grows one encoding instant by instant (`pipeline.incremental`): its answer is
+the one the fixed encoding of each bound gives, on random specs with every temporal operator,
+`last`, frames, initial states, enums and arithmetic; term-level `next` keeps the whole-bound
+scan, with the same answers."""
+
+from __future__ import annotations
+
+import random
+
+import pytest
+
+import cosmop_lang as cl
+from cosmop_lang.backends.registry import default_backend
+from cosmop_lang.pipeline.encoding import Encoding
+from cosmop_lang.pipeline.incremental import InstantScan
+from cosmop_lang.pipeline.request import SolveRequest
+from cosmop_lang.pipeline.solve import fixed_bound, smallest_bound
+
+UNARY = ("!", "X", "wX", "Y", "Z", "F", "G", "O", "H")
+BINARY = ("U", "S", "R", "T", "W", "M", "->", "<->", "&", "|")
+ATOMS = ("p", "q", "r", "last", "c == 2", "c >= 1", "m == b", "prev(c) < c", "wprev(c) == c",
+         "last(p)", "last(q | X r)")
+HEADER = ("var p: bool\nvar q: bool\nvar r: bool\nvar c: int\nenum Mode { a, b, d }\nvar m: Mode\n"
+          "init c == 0\nframe c' == c | c' == c + 1\n".replace("c'", "next(c)"))
+
+
+def random_formula(rng: random.Random, depth: int) -> str:
+    if depth == 0 or rng.random() < 0.2:
+        return rng.choice(ATOMS)
+    if rng.random() < 0.4:
+        return f"{rng.choice(UNARY)}({random_formula(rng, depth - 1)})"
+    return (f"({random_formula(rng, depth - 1)} {rng.choice(BINARY)} "
+            f"{random_formula(rng, depth - 1)})")
+
+
+def spec(seed: int) -> str:
+    rng = random.Random(seed)
+    lines = [HEADER] + [f"spec {random_formula(rng, 4)}\n" for _ in range(rng.randint(1, 3))]
+    return "".join(lines)
+
+
+def answers(text: str, high: int) -> tuple[list[str], list[str]]:
+    program = cl.load(text=text).program
+    backend = default_backend()
+    fixed = [fixed_bound(program, SolveRequest(bound=K, verify="none"), backend).status
+             for K in range(high + 1)]
+    search = smallest_bound(program, SolveRequest(search=(0, high), verify="none"), backend)
+    return fixed, [s["status"] for s in search.search]
+
+
+@pytest.mark.parametrize("seed", range(40))
+def test_the_search_answers_as_each_fixed_bound(seed: int) -> None:
+    text = spec(seed)
+    assert InstantScan.applies(Encoding(cl.load(text=text).program))
+    fixed, scanned = answers(text, 5)
+    assert scanned == fixed[: len(scanned)]
+    assert "sat" not in fixed[: len(scanned) - 1]
+    if scanned[-1] != "sat":
+        assert len(scanned) == 6 and "sat" not in fixed
+
+
+def test_the_program_lowers_instant_by_instant() -> None:
+    program = cl.load(text=spec(0)).program
+    frame_only = cl.load(text="var c: int\nframe next(c) == c + 1\nspec F(c == 3)\n").program
+    assert InstantScan.applies(Encoding(program))
+    # a frame's `next` is a step template's (states k and k+1), not a term shift of a formula
+    assert InstantScan.applies(Encoding(frame_only))
+
+
+def test_a_term_shift_forward_keeps_the_whole_bound_scan_with_the_same_answer() -> None:
+    text = "var c: int\ninit c == 0\nspec G(wnext(c) == c + 1) & F(c == 3)\n"
+    assert not InstantScan.applies(Encoding(cl.load(text=text).program))
+    fixed, scanned = answers(text, 5)
+    assert scanned == ["unsat", "unsat", "unsat", "sat"] == fixed[:4]
+
+
+def test_bounds_added_out_of_order_are_refused() -> None:
+    program = cl.load(text="var p: bool\nspec F p\n").program
+    encoding = Encoding(program)
+
+    class Nothing:
+        def add(self, declarations: object, commands: object) -> None:
+            pass
+
+    encoding.add_bound(Nothing(), 2)  # type: ignore[arg-type]
+    with pytest.raises(cl.CosmopError, match="added after bound 2"):
+        encoding.add_bound(Nothing(), 1)  # type: ignore[arg-type]
