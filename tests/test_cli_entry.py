@@ -61,5 +61,5 @@ def test_version_is_typer_s_answer(tmp_path: Path) -> None:
 
 
 def test_other_commands_go_to_typer(tmp_path: Path) -> None:
-    code, out, err = run(ENTRY, "check", str(ROOT / "examples" / "missing.cltl"), cache=tmp_path)
+    code, _out, err = run(ENTRY, "check", str(ROOT / "examples" / "missing.cltl"), cache=tmp_path)
     assert code == 2 and "typer loaded" in err

@@ -24,19 +24,30 @@ HEADER = ("var p: bool\nvar q: bool\nvar r: bool\nvar c: int\nenum Mode { a, b, 
           "init c == 0\nframe c' == c | c' == c + 1\n".replace("c'", "next(c)"))
 
 
-def random_formula(rng: random.Random, depth: int) -> str:
+#: a term two instants back: the step window does not reach it (instant by instant instead)
+DEEP = "prev(prev(c)) + 1 == c"
+
+
+def random_formula(rng: random.Random, depth: int, atoms: tuple[str, ...] = ATOMS) -> str:
     if depth == 0 or rng.random() < 0.2:
-        return rng.choice(ATOMS)
+        return rng.choice(atoms)
     if rng.random() < 0.4:
-        return f"{rng.choice(UNARY)}({random_formula(rng, depth - 1)})"
-    return (f"({random_formula(rng, depth - 1)} {rng.choice(BINARY)} "
-            f"{random_formula(rng, depth - 1)})")
+        return f"{rng.choice(UNARY)}({random_formula(rng, depth - 1, atoms)})"
+    return (f"({random_formula(rng, depth - 1, atoms)} {rng.choice(BINARY)} "
+            f"{random_formula(rng, depth - 1, atoms)})")
 
 
-def spec(seed: int) -> str:
+def spec(seed: int, atoms: tuple[str, ...] = ATOMS) -> str:
     rng = random.Random(seed)
-    lines = [HEADER] + [f"spec {random_formula(rng, 4)}\n" for _ in range(rng.randint(1, 3))]
+    lines = [HEADER] + [f"spec {random_formula(rng, 4, atoms)}\n"
+                        for _ in range(rng.randint(1, 3))]
+    if atoms != ATOMS:
+        lines.append(f"spec F({DEEP}) | G(p)\n")
     return "".join(lines)
+
+
+def scan_of(text: str) -> InstantScan:
+    return InstantScan(Encoding(cl.load(text=text).program))
 
 
 def answers(text: str, high: int) -> tuple[list[str], list[str]]:
@@ -52,6 +63,18 @@ def answers(text: str, high: int) -> tuple[list[str], list[str]]:
 def test_the_search_answers_as_each_fixed_bound(seed: int) -> None:
     text = spec(seed)
     assert InstantScan.applies(Encoding(cl.load(text=text).program))
+    assert scan_of(text).window is not None  # one step's text, formatted per instant
+    fixed, scanned = answers(text, 5)
+    assert scanned == fixed[: len(scanned)]
+    assert "sat" not in fixed[: len(scanned) - 1]
+    if scanned[-1] != "sat":
+        assert len(scanned) == 6 and "sat" not in fixed
+
+
+@pytest.mark.parametrize("seed", range(15))
+def test_instant_by_instant_answers_as_each_fixed_bound(seed: int) -> None:
+    text = spec(seed, (*ATOMS, DEEP))
+    assert scan_of(text).window is None  # two instants back: lowered instant by instant
     fixed, scanned = answers(text, 5)
     assert scanned == fixed[: len(scanned)]
     assert "sat" not in fixed[: len(scanned) - 1]

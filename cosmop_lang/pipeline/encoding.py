@@ -185,10 +185,10 @@ class Encoding:
 
             self._scan = InstantScan(self) if InstantScan.applies(self) else False
         if self._scan:
-            if K <= self._scan.lowering.K:
+            if K <= self._scan.last:
                 # what the scan asserted for the instants past K would hold at bound K too
                 raise InternalError(f"internal: bound {K} added after bound "
-                                    f"{self._scan.lowering.K} to one session")
+                                    f"{self._scan.last} to one session")
             return self._scan.add_bound(session, K, reach_upto)  # type: ignore[no-any-return]
         lowering = self.lowering(K)
         selector = f"_end{K}"

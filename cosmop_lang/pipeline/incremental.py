@@ -14,11 +14,13 @@ from __future__ import annotations
 from typing import TYPE_CHECKING
 
 from ..backends.base import Session
+from ..errors import ResourceError
 from ..ir.constraints import Constraint
 from ..smt.terms import Term, lin_add, lin_atom, lin_const
 from ..temporal.incremental import IncrementalLowering, supports
 from ..temporal.lower import symbol_name
 from ..temporal.templates import templates_of
+from ..temporal.window import NotWindowed, StepWindow
 
 if TYPE_CHECKING:
     from .encoding import Encoding
@@ -44,6 +46,17 @@ class InstantScan:
         roots = [c.formula for c in self.initial + self.every]
         self.lowering = IncrementalLowering(encoding.program.table, b, roots,
                                             encoding.max_terms)
+        #: the step's text with its instants left open, if the formulas fit a two-state window
+        self.window: StepWindow | None = None
+        try:
+            self.window = StepWindow(encoding.program.table, self.lowering.order,
+                                     [c.formula for c in self.initial],
+                                     [c.formula for c in self.every])
+        except NotWindowed:
+            pass
+        #: the last instant sent (-1: none)
+        self.last = -1
+        self._size = 0
 
     @staticmethod
     def applies(encoding: Encoding) -> bool:
@@ -61,28 +74,41 @@ class InstantScan:
         held: list[Term] = []
         ends: list[Term] = []
         decls: list[tuple[str, str]] = []
-        while self.lowering.K < K:
-            instant = self.lowering.add_instant()
-            k = self.lowering.K
+        texts: list[str] = []
+        window = self.window
+        while self.last < K:
+            self.last += 1
+            k = self.last
             decls.extend(self._state(k, held))
-            decls.extend(instant.declarations)
-            held.extend(instant.held)
-            if k == 0:
-                held.extend(self.lowering.at(c.formula)[0] for c in self.initial)
+            if window is not None:
+                decls.extend((s.format(k), "Bool") for s in window.symbols)
+                texts.append(window.first.format("", 0) if k == 0
+                             else window.step.format(k - 1, k))
+                self._grown(window.size, k)
             else:
-                held.extend(self.lowering.at(c.formula)[k - 1] for c in self.every)
-                if self.local:
-                    held.append(self.templates.apply_all(
-                        self.lowering, [c.formula for c in self.local], k - 1))  # type: ignore[arg-type]
-            if k == K:
-                ends = instant.at_end
+                instant = self.lowering.add_instant()
+                decls.extend(instant.declarations)
+                held.extend(instant.held)
+                if k == 0:
+                    held.extend(self.lowering.at(c.formula)[0] for c in self.initial)
+                else:
+                    held.extend(self.lowering.at(c.formula)[k - 1] for c in self.every)
+                if k == K:
+                    ends = instant.at_end
+            if k > 0 and self.local:
+                held.append(self.templates.apply_all(
+                    self.lowering, [c.formula for c in self.local], k - 1))  # type: ignore[arg-type]
         selector = f"_end{K}"
         sel = b.bvar(selector)
         roots = [t for t in held if t is not b.true]
         guarded = b.implies(sel, b.and_(ends))
         roots.append(guarded)
         enc.printer.count(roots)
-        asserts = "".join(f"(assert {enc.printer.text(t)})\n" for t in roots if t is not b.true)
+        asserts = "".join(texts)
+        asserts += "".join(f"(assert {enc.printer.text(t)})\n" for t in roots if t is not b.true)
+        if window is not None:
+            ends_text = window.first_ends if K == 0 else window.ends
+            asserts += ends_text.format(K - 1, K, selector)
         defs = "".join(b.preamble[enc._sent_preamble:] + enc.printer.defs[enc._sent_defs:])
         enc._sent_defs = len(enc.printer.defs)
         enc._sent_preamble = len(b.preamble)
@@ -94,6 +120,16 @@ class InstantScan:
         enc._declared.update(n for n, _ in decls)
         session.add(decls + [(selector, "Bool")], defs + inv_defs + asserts)
         return selector
+
+    def _grown(self, size: int, k: int) -> None:
+        """Count an instant's terms against the encoding's limit (as `temporal.lower` does)."""
+        self._size += size
+        limit = self.encoding.max_terms
+        total = self._size + len(self.encoding.builder)
+        if limit is not None and total > limit:
+            raise ResourceError(
+                f"the encoding grew past the limit of {limit:,} terms ({total:,} so far at "
+                f"bound {k}); raise it with --max-terms N or lower the bound")
 
     def _state(self, k: int, held: list[Term]) -> list[tuple[str, str]]:
         """The state variables at instant k; the range of each enum one goes into `held`."""

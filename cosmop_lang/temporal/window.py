@@ -1,0 +1,241 @@
+"""One step of the bound search's encoding, lowered once and printed as text with its instants
+left open: `{0}` is instant k, `{1}` instant k+1; each new instant is `text.format(k, k+1)`.
+
+Every formula node but a state variable or a constant gets one Boolean symbol per instant,
+`_lo@N@k` (two `@`: never a state variable's name), defined at k+1 from its children (at k+1,
+and at k for the past operators); a future operator's symbol at k is defined by its recurrence
+(`temporal.incremental`) and its end at K, asserted under `_end{K}`. Terms stay expressions of
+the state variables inside the definitions of the comparisons over them. So the text of an
+instant is a fixed template, and growing the search by one bound costs one `str.format`, not
+a lowering of the formula: what the solver gets is the same per instant, in symbols. A term that
+reaches two instants back (`prev(prev(x))`, `prev(x + prev(y))`) does not fit the window:
+`StepWindow` raises `NotWindowed` and the search lowers instant by instant instead.
+"""
+
+from __future__ import annotations
+
+from ..checks.symbols import SymbolTable
+from ..ir.nodes import Node
+from ..ir.types import BOOL
+from ..smt.terms import SmtPrinter, Term, TermBuilder, lin_atom
+from .incremental import _ENDED, _Pointwise
+from .lower import STRONG, WEAK, Lowered, symbol_name
+
+_PAST_OPS = frozenset({"Y", "Z", "O", "H", "S", "T"})
+#: placeholders of the two instants of the window
+_A, _B = "{0}", "{1}"
+
+
+class NotWindowed(Exception):
+    """A node whose value at k+1 reads an instant before k."""
+
+
+class StepWindow:
+    """The texts of one program's formulas (see the module docstring): `first` (instant 0's
+    definitions and the initial constraints), `step` (k >= 1: the definitions at k, the
+    recurrences at k-1 and the step constraints at k-1), `ends` (under the selector)."""
+
+    def __init__(self, table: SymbolTable, order: list[Node], initial: list[Node],
+                 every: list[Node]) -> None:
+        self.b = TermBuilder()
+        self.order = order
+        #: symbol name templates of the formula nodes that get one per instant
+        self.symbols: list[str] = []
+        self._names: dict[int, str] = {}
+        uses: dict[int, int] = {}
+        for n in order:
+            for a in n.args:
+                uses[id(a)] = uses.get(id(a), 0) + 1
+        for r in (*initial, *every):
+            uses[id(r)] = uses.get(id(r), 0) + 2  # a constraint's value is asserted: named
+        #: the connectives and comparisons used once: written into their parent, no symbol
+        #: (unless their value at k reads instant k-1, as `prev(c) > 0` does)
+        self._inline: set[int] = set()
+        reads_back: dict[int, bool] = {}
+        for n in order:
+            back = (n.op == "shift" and n.attr in ("prev", "wprev")) or any(
+                reads_back[id(a)] for a in n.args)
+            if _is_formula(n) and n.op not in ("var", "bool"):
+                if (not back and n.op not in _ENDED and n.op not in _PAST_OPS
+                        and uses.get(id(n), 0) == 1):
+                    self._inline.add(id(n))
+                else:
+                    back = False  # a symbol: its parents read it, not what it reads
+            reads_back[id(n)] = back
+        for i, n in enumerate(order):
+            if _is_formula(n) and n.op not in ("var", "bool") and id(n) not in self._inline:
+                self._names[id(n)] = f"_lo@{i}@"
+                self.symbols.append(f"_lo@{i}@{{0}}")
+        self.table = table
+        first = self._window(True)
+        general = self._window(False)
+        printer = SmtPrinter(inline_all=True)
+        self.first = self._text(printer, first[0] + [first[1][id(r)][1] for r in initial])
+        self.first_ends = self._ends_text(printer, first[2])
+        if _A in self.first or _A in self.first_ends:
+            raise NotWindowed("instant 0 reads the instant before")
+        self.step = self._text(printer, general[0] + [general[1][id(r)][0] for r in every])
+        self.ends = self._ends_text(printer, general[2])
+        #: the terms of one window: what an instant adds to the encoding's size
+        self.size = len(self.b)
+
+    def _sym(self, n: Node, at: str) -> Term:
+        return self.b.bvar(self._names[id(n)] + at)
+
+    def _window(self, first: bool) -> tuple[list[Term], dict[int, list[Lowered]],
+                                            list[tuple[Term, Term]]]:
+        """The definitions, the values at (k, k+1) per node, the ends (symbol, value) at k+1;
+        with `first`, k+1 is instant 0 (no k)."""
+        b = self.b
+        values: dict[int, list[Lowered]] = {}
+        point = _Pointwise(self.table, b, values)
+        defs: list[Term] = []
+        ends: list[tuple[Term, Term]] = []
+        for n in self.order:
+            op = n.op
+            kids = [values[id(a)] for a in n.args]
+            if op == "var":
+                vals = [self._var(n, _A), self._var(n, _B)]
+            elif op == "bool":
+                vals = [b.const(n.attr)] * 2
+            elif op in _ENDED:
+                vals = [self._sym(n, _A), self._sym(n, _B)]
+                if not first:
+                    defs.append(b.iff(vals[0], _step(b, op, kids, vals[1])))
+                ends.append((vals[1], _end(b, op, kids)))
+            elif id(n) in self._inline and _is_formula(n):
+                vals = [None, None]
+                for slot in (0, 1):
+                    point.k = slot
+                    vals[slot] = _RULES_AT(point, n)
+                    if not isinstance(vals[slot], Term):
+                        raise NotWindowed(f"the formula `{op}` has a value that is not a term")
+            elif _is_formula(n):
+                vals = [self._sym(n, _A), self._sym(n, _B)]
+                if op in _PAST_OPS:
+                    value = _past(b, op, kids, vals[0], first)
+                else:
+                    point.k = 1
+                    value = _RULES_AT(point, n)
+                if not isinstance(value, Term):
+                    raise NotWindowed(f"the formula `{op}` has a value that is not a term")
+                defs.append(b.iff(vals[1], value))
+            else:  # a term: an expression of the state variables
+                vals = [None, None]
+                if op == "shift":
+                    if n.attr not in ("prev", "wprev"):
+                        raise NotWindowed(f"the term shift `{n.attr}` reads the instant after")
+                    marker = STRONG if n.attr == "prev" else WEAK
+                    vals[1] = marker if first else kids[0][0]
+                    vals[0] = _Unknown  # instant k-1: only a node of instant k+1 may use it
+                else:
+                    for slot in (0, 1):
+                        if any(kid[slot] is _Unknown for kid in kids):
+                            vals[slot] = _Unknown
+                            continue
+                        point.k = slot
+                        vals[slot] = _RULES_AT(point, n)
+                if vals[1] is _Unknown:
+                    raise NotWindowed("a term reads two instants back")
+            values[id(n)] = vals
+        return defs, values, ends
+
+    def _var(self, n: Node, at: str) -> Lowered:
+        name, index = n.attr
+        if n.type == BOOL:
+            return self.b.bvar(symbol_name(name, index, at))  # type: ignore[arg-type]
+        return lin_atom(self.b.avar(symbol_name(name, index, at), n.type.sort))  # type: ignore[arg-type,union-attr]
+
+    def _text(self, printer: SmtPrinter, terms: list[Term]) -> str:
+        out = []
+        for t in terms:
+            if t is self.b.true:
+                continue
+            if isinstance(t, Term) and t.sort == "Bool":
+                out.append(f"(assert {printer.text(t)})\n")
+            else:  # pragma: no cover - a formula's value is Boolean
+                raise NotWindowed("a constraint that is not Boolean")
+        return "".join(out)
+
+    def _ends_text(self, printer: SmtPrinter, ends: list[tuple[Term, Term]]) -> str:
+        """`(and ...)` of the ends, with the selector's name left to fill (`{2}`)."""
+        parts = [printer.text(self.b.iff(s, v)) for s, v in ends]
+        parts = [p for p in parts if p != "true"]
+        if not parts:
+            return ""
+        body = parts[0] if len(parts) == 1 else f"(and {' '.join(parts)})"
+        return f"(assert (=> {{2}} {body}))\n"
+
+
+class _UnknownValue:
+    """The value of a term at instant k-1 in the window: out of reach."""
+
+
+_Unknown = _UnknownValue()
+
+
+def _RULES_AT(point: _Pointwise, n: Node) -> Lowered:
+    from .lower import _RULES
+
+    if any(v is _Unknown for a in n.args for v in point.values[id(a)][point.k:point.k + 1]):
+        raise NotWindowed("a term reads two instants back")
+    return _RULES[n.op](point, n)[0]
+
+
+def _is_formula(n: Node) -> bool:
+    return n.type == BOOL
+
+
+def _past(b: TermBuilder, op: str, kids: list[list[Lowered]], own_a: Term, first: bool) -> Term:
+    """Y Z O H S T at k+1 from k (or at instant 0)."""
+    if op in ("Y", "Z"):
+        if first:
+            return b.true if op == "Z" else b.false
+        return kids[0][0]  # type: ignore[no-any-return]
+    if op in ("O", "H"):
+        if first:
+            return kids[0][1]  # type: ignore[no-any-return]
+        join = b.or2 if op == "O" else b.and2
+        return join(kids[0][1], own_a)
+    phi, psi = kids
+    if first:
+        return psi[1]  # type: ignore[no-any-return]
+    if op == "S":
+        return b.or2(psi[1], b.and2(phi[1], own_a))
+    return b.and2(psi[1], b.or2(phi[1], own_a))
+
+
+def _step(b: TermBuilder, op: str, kids: list[list[Lowered]], own_b: Term) -> Term:
+    """A future operator at k, k+1 existing (`temporal.incremental`'s recurrences)."""
+    if op in ("X", "wX"):
+        return kids[0][1]  # type: ignore[no-any-return]
+    if op == "F":
+        return b.or2(kids[0][0], own_b)
+    if op == "G":
+        return b.and2(kids[0][0], own_b)
+    if op == "last0":
+        return b.false
+    if op == "lastf":
+        return own_b
+    phi, psi = kids
+    if op in ("U", "W"):
+        return b.or2(psi[0], b.and2(phi[0], own_b))
+    return b.and2(psi[0], b.or2(phi[0], own_b))  # R, M
+
+
+def _end(b: TermBuilder, op: str, kids: list[list[Lowered]]) -> Term:
+    """A future operator at k+1 when k+1 is the last instant."""
+    if op == "X":
+        return b.false
+    if op == "wX":
+        return b.true
+    if op in ("F", "G", "lastf"):
+        return kids[0][1]  # type: ignore[no-any-return]
+    if op == "last0":
+        return b.true
+    phi, psi = kids
+    if op in ("U", "R"):
+        return psi[1]  # type: ignore[no-any-return]
+    if op == "W":
+        return b.or2(psi[1], phi[1])
+    return b.and2(phi[1], psi[1])  # M
