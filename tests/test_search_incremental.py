@@ -19,7 +19,8 @@ from cosmop_lang.pipeline.solve import fixed_bound, smallest_bound
 UNARY = ("!", "X", "wX", "Y", "Z", "F", "G", "O", "H")
 BINARY = ("U", "S", "R", "T", "W", "M", "->", "<->", "&", "|")
 ATOMS = ("p", "q", "r", "last", "c == 2", "c >= 1", "m == b", "prev(c) < c", "wprev(c) == c",
-         "last(p)", "last(q | X r)")
+         "last(p)", "last(q | X r)", "next(c) > c", "wnext(c) == c", "wnext(c - 1) < c + 2",
+         "ite(p, c, c + 1) <= 1")
 HEADER = ("var p: bool\nvar q: bool\nvar r: bool\nvar c: int\nenum Mode { a, b, d }\nvar m: Mode\n"
           "init c == 0\nframe c' == c | c' == c + 1\n".replace("c'", "next(c)"))
 
@@ -62,7 +63,6 @@ def answers(text: str, high: int) -> tuple[list[str], list[str]]:
 @pytest.mark.parametrize("seed", range(40))
 def test_the_search_answers_as_each_fixed_bound(seed: int) -> None:
     text = spec(seed)
-    assert InstantScan.applies(Encoding(cl.load(text=text).program))
     assert scan_of(text).window is not None  # one step's text, formatted per instant
     fixed, scanned = answers(text, 5)
     assert scanned == fixed[: len(scanned)]
@@ -82,19 +82,20 @@ def test_instant_by_instant_answers_as_each_fixed_bound(seed: int) -> None:
         assert len(scanned) == 6 and "sat" not in fixed
 
 
-def test_the_program_lowers_instant_by_instant() -> None:
-    program = cl.load(text=spec(0)).program
-    frame_only = cl.load(text="var c: int\nframe next(c) == c + 1\nspec F(c == 3)\n").program
-    assert InstantScan.applies(Encoding(program))
-    # a frame's `next` is a step template's (states k and k+1), not a term shift of a formula
-    assert InstantScan.applies(Encoding(frame_only))
-
-
-def test_a_term_shift_forward_keeps_the_whole_bound_scan_with_the_same_answer() -> None:
-    text = "var c: int\ninit c == 0\nspec G(wnext(c) == c + 1) & F(c == 3)\n"
-    assert not InstantScan.applies(Encoding(cl.load(text=text).program))
-    fixed, scanned = answers(text, 5)
+def test_a_frame_is_applied_per_step_and_a_term_shift_forward_fits_the_window() -> None:
+    frame_only = "var c: int\nframe next(c) == c + 1\nspec F(c == 3)\n"
+    shifted = "var c: int\ninit c == 0\nspec G(wnext(c) == c + 1) & F(c == 3)\n"
+    assert scan_of(frame_only).window is not None
+    assert scan_of(shifted).window is not None
+    fixed, scanned = answers(shifted, 5)
     assert scanned == ["unsat", "unsat", "unsat", "sat"] == fixed[:4]
+
+
+def test_two_instants_ahead_keeps_the_whole_bound_scan_with_the_same_answer() -> None:
+    text = "var c: int\ninit c == 0\nspec G(wnext(wnext(c)) == c + 2) & F(c == 3)\n"
+    assert InstantScan.make(Encoding(cl.load(text=text).program)) is None
+    fixed, scanned = answers(text, 5)
+    assert scanned == fixed[: len(scanned)] and scanned[-1] == "sat"
 
 
 def test_bounds_added_out_of_order_are_refused() -> None:

@@ -183,7 +183,7 @@ class Encoding:
         if self._scan is None:
             from .incremental import InstantScan
 
-            self._scan = InstantScan(self) if InstantScan.applies(self) else False
+            self._scan = InstantScan.make(self) or False
         if self._scan:
             if K <= self._scan.last:
                 # what the scan asserted for the instants past K would hold at bound K too

@@ -59,12 +59,14 @@ class InstantScan:
         self._size = 0
 
     @staticmethod
-    def applies(encoding: Encoding) -> bool:
-        """Whether the program lowers instant by instant (`temporal.incremental.supports`; the
-        step templates' formulas are applied per step, whatever their shifts)."""
-        templates = templates_of(encoding.builder)
-        return supports([c.formula for c in encoding.constraints
-                         if c.instants == "initial" or not templates.is_local(c.formula)])
+    def make(encoding: Encoding) -> InstantScan | None:
+        """The scan of the encoding's program, or None if it lowers neither as a step window
+        nor instant by instant (`temporal.incremental.supports`): then each bound is whole."""
+        scan = InstantScan(encoding)
+        if scan.window is None and not supports(
+                [c.formula for c in scan.initial + scan.every]):
+            return None
+        return scan
 
     def add_bound(self, session: Session, K: int, reach_upto: int) -> str:
         """Add bound K (the instants up to K not sent yet, and the end at K) to `session`, under

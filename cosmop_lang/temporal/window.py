@@ -5,10 +5,13 @@ Every formula node but a state variable or a constant gets one Boolean symbol pe
 `_lo@N@k` (two `@`: never a state variable's name), defined at k+1 from its children (at k+1,
 and at k for the past operators); a future operator's symbol at k is defined by its recurrence
 (`temporal.incremental`) and its end at K, asserted under `_end{K}`. Terms stay expressions of
-the state variables inside the definitions of the comparisons over them. So the text of an
+the state variables inside the definitions of the comparisons over them; a comparison over a
+term that reads the next instant (`next(c) == c + 1`) is ended like a future operator: defined
+at k from k and k+1, and at K with the shift out of the trace. So the text of an
 instant is a fixed template, and growing the search by one bound costs one `str.format`, not
 a lowering of the formula: what the solver gets is the same per instant, in symbols. A term that
-reaches two instants back (`prev(prev(x))`, `prev(x + prev(y))`) does not fit the window:
+reaches two instants away (`prev(prev(x))`, `next(next(x))`, `prev(next(x))` at k) does not fit
+the window:
 `StepWindow` raises `NotWindowed` and the search lowers instant by instant instead.
 """
 
@@ -51,17 +54,26 @@ class StepWindow:
         #: the connectives and comparisons used once: written into their parent, no symbol
         #: (unless their value at k reads instant k-1, as `prev(c) > 0` does)
         self._inline: set[int] = set()
+        #: the comparisons over a term that reads instant k+1 (`next(c) > c`): ended like the
+        #: future operators (their step at k, their end at K with the shift out of the trace)
+        self._forward: set[int] = set()
         reads_back: dict[int, bool] = {}
+        self._ahead: dict[int, bool] = {}
         for n in order:
             back = (n.op == "shift" and n.attr in ("prev", "wprev")) or any(
                 reads_back[id(a)] for a in n.args)
+            ahead = (n.op == "shift" and n.attr in ("next", "wnext")) or any(
+                self._ahead[id(a)] for a in n.args)
             if _is_formula(n) and n.op not in ("var", "bool"):
-                if (not back and n.op not in _ENDED and n.op not in _PAST_OPS
+                if ahead and n.op not in _ENDED:
+                    self._forward.add(id(n))
+                elif (not back and n.op not in _ENDED and n.op not in _PAST_OPS
                         and uses.get(id(n), 0) == 1):
                     self._inline.add(id(n))
-                else:
-                    back = False  # a symbol: its parents read it, not what it reads
+                if id(n) not in self._inline:
+                    back = ahead = False  # a symbol: its parents read it, not what it reads
             reads_back[id(n)] = back
+            self._ahead[id(n)] = ahead
         for i, n in enumerate(order):
             if _is_formula(n) and n.op not in ("var", "bool") and id(n) not in self._inline:
                 self._names[id(n)] = f"_lo@{i}@"
@@ -101,8 +113,16 @@ class StepWindow:
             elif op in _ENDED:
                 vals = [self._sym(n, _A), self._sym(n, _B)]
                 if not first:
-                    defs.append(b.iff(vals[0], _step(b, op, kids, vals[1])))
-                ends.append((vals[1], _end(b, op, kids)))
+                    defs.append(b.iff(vals[0], self._boolean(_step(b, op, kids, vals[1]), op)))
+                ends.append((vals[1], self._boolean(_end(b, op, kids), op)))
+            elif id(n) in self._forward:
+                vals = [self._sym(n, _A), self._sym(n, _B)]
+                values[id(n)] = vals
+                if not first:
+                    point.k = 0  # at k, k+1 in the trace
+                    defs.append(b.iff(vals[0], self._boolean(_RULES_AT(point, n), op)))
+                point.k = 1  # at k+1 the last instant: a forward shift leaves the trace
+                ends.append((vals[1], self._boolean(_RULES_AT(point, n), op)))
             elif id(n) in self._inline and _is_formula(n):
                 vals = [None, None]
                 for slot in (0, 1):
@@ -122,9 +142,12 @@ class StepWindow:
                 defs.append(b.iff(vals[1], value))
             else:  # a term: an expression of the state variables
                 vals = [None, None]
-                if op == "shift":
-                    if n.attr not in ("prev", "wprev"):
-                        raise NotWindowed(f"the term shift `{n.attr}` reads the instant after")
+                if op == "shift" and n.attr in ("next", "wnext"):
+                    if self._ahead[id(n.args[0])]:
+                        raise NotWindowed("a term reads two instants ahead")
+                    vals[0] = kids[0][1]
+                    vals[1] = STRONG if n.attr == "next" else WEAK  # (k+1 as the last instant)
+                elif op == "shift":
                     marker = STRONG if n.attr == "prev" else WEAK
                     vals[1] = marker if first else kids[0][0]
                     vals[0] = _Unknown  # instant k-1: only a node of instant k+1 may use it
@@ -139,6 +162,12 @@ class StepWindow:
                     raise NotWindowed("a term reads two instants back")
             values[id(n)] = vals
         return defs, values, ends
+
+    @staticmethod
+    def _boolean(value: Lowered, op: str) -> Term:
+        if not isinstance(value, Term):
+            raise NotWindowed(f"the formula `{op}` has a value that is not a term")
+        return value
 
     def _var(self, n: Node, at: str) -> Lowered:
         name, index = n.attr
