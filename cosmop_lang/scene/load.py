@@ -12,7 +12,6 @@ import difflib
 import json
 import math
 import re
-import tomllib
 from collections.abc import Callable, Mapping
 from decimal import Decimal
 from fractions import Fraction
@@ -85,6 +84,8 @@ def parse_scene_text(source: Source, fmt: str) -> dict[str, Any]:
     """Parse a scene file's text (format `toml` or `json`) into plain data, floats as `Decimal`."""
     if fmt not in ("toml", "json"):
         raise ValueError(f"unknown scene format {fmt!r}")
+    import tomllib  # (imported with the first scene: a spec without one never needs it)
+
     try:
         if fmt == "toml":
             return tomllib.loads(source.text, parse_float=Decimal)

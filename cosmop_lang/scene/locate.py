@@ -9,7 +9,6 @@ A `cosmop.toml` may also hold `[const]` overrides (`clearance = 100`), as `--con
 from __future__ import annotations
 
 import re
-import tomllib
 from dataclasses import dataclass
 from fractions import Fraction
 from pathlib import Path
@@ -40,6 +39,8 @@ def read_config(folder: Path) -> dict[str, Any]:
     path = folder / CONFIG_NAME
     if not path.is_file():
         return {}
+    import tomllib  # (a few ms of start-up, only where there is a cosmop.toml)
+
     try:
         return tomllib.loads(path.read_text(encoding="utf-8"))
     except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError) as e:

@@ -42,6 +42,8 @@ class StepWindow:
                  every: list[Node]) -> None:
         self.b = TermBuilder()
         self.order = order
+        #: the formula nodes (Boolean), by id: asked of every node in every window
+        self._formulas = {id(n) for n in order if n.type == BOOL}
         #: symbol name templates of the formula nodes that get one per instant
         self.symbols: list[str] = []
         self._names: dict[int, str] = {}
@@ -64,7 +66,7 @@ class StepWindow:
                 reads_back[id(a)] for a in n.args)
             ahead = (n.op == "shift" and n.attr in ("next", "wnext")) or any(
                 self._ahead[id(a)] for a in n.args)
-            if _is_formula(n) and n.op not in ("var", "bool"):
+            if id(n) in self._formulas and n.op not in ("var", "bool"):
                 if ahead and n.op not in _ENDED:
                     self._forward.add(id(n))
                 elif (not back and n.op not in _ENDED and n.op not in _PAST_OPS
@@ -75,7 +77,7 @@ class StepWindow:
             reads_back[id(n)] = back
             self._ahead[id(n)] = ahead
         for i, n in enumerate(order):
-            if _is_formula(n) and n.op not in ("var", "bool") and id(n) not in self._inline:
+            if id(n) in self._formulas and n.op not in ("var", "bool") and id(n) not in self._inline:
                 self._names[id(n)] = f"_lo@{i}@"
                 self.symbols.append(f"_lo@{i}@{{0}}")
         self.table = table
@@ -123,14 +125,14 @@ class StepWindow:
                     defs.append(b.iff(vals[0], self._boolean(_RULES_AT(point, n), op)))
                 point.k = 1  # at k+1 the last instant: a forward shift leaves the trace
                 ends.append((vals[1], self._boolean(_RULES_AT(point, n), op)))
-            elif id(n) in self._inline and _is_formula(n):
+            elif id(n) in self._inline:
                 vals = [None, None]
                 for slot in (0, 1):
                     point.k = slot
                     vals[slot] = _RULES_AT(point, n)
                     if not isinstance(vals[slot], Term):
                         raise NotWindowed(f"the formula `{op}` has a value that is not a term")
-            elif _is_formula(n):
+            elif id(n) in self._formulas:
                 vals = [self._sym(n, _A), self._sym(n, _B)]
                 if op in _PAST_OPS:
                     value = _past(b, op, kids, vals[0], first)
@@ -209,10 +211,6 @@ def _RULES_AT(point: _Pointwise, n: Node) -> Lowered:
     if any(v is _Unknown for a in n.args for v in point.values[id(a)][point.k:point.k + 1]):
         raise NotWindowed("a term reads two instants back")
     return _RULES[n.op](point, n)[0]
-
-
-def _is_formula(n: Node) -> bool:
-    return n.type == BOOL
 
 
 def _past(b: TermBuilder, op: str, kids: list[list[Lowered]], own_a: Term, first: bool) -> Term:
