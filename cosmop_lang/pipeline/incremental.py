@@ -19,8 +19,8 @@ from ..ir.constraints import Constraint
 from ..smt.terms import Term, lin_add, lin_atom, lin_const
 from ..temporal.incremental import IncrementalLowering, supports
 from ..temporal.lower import symbol_name
+from ..temporal.step_window import NotWindowed, StepWindow
 from ..temporal.templates import templates_of
-from ..temporal.window import NotWindowed, StepWindow
 
 if TYPE_CHECKING:
     from .encoding import Encoding

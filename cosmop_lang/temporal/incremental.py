@@ -33,13 +33,20 @@ from .lower import _RULES, Lowered, Lowering, symbol_name
 _ENDED = frozenset({"X", "wX", "F", "G", "U", "W", "R", "M", "last0", "lastf"})
 #: the nodes computed from the instant before
 _PAST = frozenset({"Y", "Z", "O", "H", "S", "T"})
+#: the nodes whose value at k is their children's at k, by `temporal.lower`'s rules; any other
+#: operator (one added later, the interval operators) is not lowered here
+POINTWISE = frozenset({"bool", "not", "and", "or", "implies", "iff", "num", "member", "neg",
+                       "add", "sub", "mul", "div", "min", "max", "abs", "ite", "cmp"})
 
 
 def supports(roots: list[Node]) -> bool:
-    """Whether every node of these formulas lowers bound by bound here (no term-level forward
-    shift, no `last` of a term)."""
+    """Whether every node of these formulas lowers bound by bound here (operators it knows, no
+    term-level forward shift, no `last` of a term)."""
     for root in roots:
         for n in walk_postorder(root):
+            if n.op not in POINTWISE and n.op not in _ENDED and n.op not in _PAST \
+                    and n.op not in ("var", "shift"):
+                return False
             if n.op == "shift" and n.attr in ("next", "wnext"):
                 return False
             if n.op == "lastf" and n.args[0].type != BOOL:

@@ -21,7 +21,7 @@ from ..checks.symbols import SymbolTable
 from ..ir.nodes import Node
 from ..ir.types import BOOL
 from ..smt.terms import SmtPrinter, Term, TermBuilder, lin_atom
-from .incremental import _ENDED, _Pointwise
+from .incremental import _ENDED, POINTWISE, _Pointwise
 from .lower import STRONG, WEAK, Lowered, symbol_name
 
 _PAST_OPS = frozenset({"Y", "Z", "O", "H", "S", "T"})
@@ -103,10 +103,13 @@ class StepWindow:
         b = self.b
         values: dict[int, list[Lowered]] = {}
         point = _Pointwise(self.table, b, values)
+        known = POINTWISE | _ENDED | _PAST_OPS | {"var", "shift"}
         defs: list[Term] = []
         ends: list[tuple[Term, Term]] = []
         for n in self.order:
             op = n.op
+            if op not in known:
+                raise NotWindowed(f"the operator `{op}` is not lowered in a step window")
             kids = [values[id(a)] for a in n.args]
             if op == "var":
                 vals = [self._var(n, _A), self._var(n, _B)]
