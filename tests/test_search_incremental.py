@@ -109,3 +109,10 @@ def test_bounds_added_out_of_order_are_refused() -> None:
     encoding.add_bound(Nothing(), 2)  # type: ignore[arg-type]
     with pytest.raises(cl.CosmopError, match="added after bound 2"):
         encoding.add_bound(Nothing(), 1)  # type: ignore[arg-type]
+
+
+def test_an_operator_it_does_not_know_keeps_the_whole_bound_scan() -> None:
+    text = "var p: bool\nvar q: bool\nspec F[1, 2] p & G(p -> X q) & F(q & !p)\n"
+    assert InstantScan.make(Encoding(cl.load(text=text).program)) is None
+    fixed, scanned = answers(text, 5)
+    assert scanned == fixed[: len(scanned)] and scanned[-1] == "sat"

@@ -327,7 +327,7 @@ class AstBuilder:
         """`[a, b]`: the two bounds of a window, still expressions (constants, checked later)."""
         return self.node(ch[1]), self.node(ch[3])
 
-    def _window_op(self, tok: Token) -> str:
+    def _window_op(self, tok: str) -> str:
         """The interval operator of an operator token, e.g. `F` -> `F[]`; an operator that
         takes no window is an error (recorded; the parse goes on)."""
         op = _WORD_OPS.get(str(tok), str(tok))
