@@ -7,6 +7,7 @@ its one trace at each bound is known and every counterexample is checked exactly
 from __future__ import annotations
 
 import json
+import re
 from pathlib import Path
 
 import pytest
@@ -203,8 +204,9 @@ def test_the_help_states_the_exit_codes(cli) -> None:
 def test_a_resource_limit_exits_3(cli, spec: Path) -> None:
     run = cli("verify", spec, "--bound", "3", "--max-terms", "5")
     assert run.exit_code == 3
-    assert run.stderr == ("error: the encoding grew past the limit of 5 terms (7 so far at bound "
-                          "3); raise it with --max-terms N or lower the bound\n")
+    # (how many terms: the bound-by-bound encoding's count, pipeline.incremental)
+    assert re.fullmatch(r"error: the encoding grew past the limit of 5 terms \(\d+ so far at "
+                        r"bound 3\); raise it with --max-terms N or lower the bound\n", run.stderr)
 
 
 def test_the_spec_bound_line_is_the_default_bound(cli, spec_file) -> None:

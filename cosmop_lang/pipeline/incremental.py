@@ -86,7 +86,7 @@ class InstantScan:
                 decls.extend((s.format(k), "Bool") for s in window.symbols)
                 texts.append(window.first.format("", 0) if k == 0
                              else window.step.format(k - 1, k))
-                self._grown(window.size, k)
+                self._size += window.size
             else:
                 instant = self.lowering.add_instant()
                 decls.extend(instant.declarations)
@@ -100,6 +100,7 @@ class InstantScan:
             if k > 0 and self.local:
                 held.append(self.templates.apply_all(
                     self.lowering, [c.formula for c in self.local], k - 1))  # type: ignore[arg-type]
+        self._check_size(K)
         selector = f"_end{K}"
         sel = b.bvar(selector)
         roots = [t for t in held if t is not b.true]
@@ -123,15 +124,15 @@ class InstantScan:
         session.add(decls + [(selector, "Bool")], defs + inv_defs + asserts)
         return selector
 
-    def _grown(self, size: int, k: int) -> None:
-        """Count an instant's terms against the encoding's limit (as `temporal.lower` does)."""
-        self._size += size
+    def _check_size(self, K: int) -> None:
+        """The encoding's limit on its terms (`temporal.lower`'s message): the step window's
+        terms once per instant, and the builder's."""
         limit = self.encoding.max_terms
         total = self._size + len(self.encoding.builder)
         if limit is not None and total > limit:
             raise ResourceError(
                 f"the encoding grew past the limit of {limit:,} terms ({total:,} so far at "
-                f"bound {k}); raise it with --max-terms N or lower the bound")
+                f"bound {K}); raise it with --max-terms N or lower the bound")
 
     def _state(self, k: int, held: list[Term]) -> list[tuple[str, str]]:
         """The state variables at instant k; the range of each enum one goes into `held`."""
