@@ -116,3 +116,14 @@ def test_an_operator_it_does_not_know_keeps_the_whole_bound_scan() -> None:
     assert InstantScan.make(Encoding(cl.load(text=text).program)) is None
     fixed, scanned = answers(text, 5)
     assert scanned == fixed[: len(scanned)] and scanned[-1] == "sat"
+
+
+@pytest.mark.parametrize("backend", ["z3", "cvc5"])
+@pytest.mark.parametrize("seed", range(4))
+def test_every_solver_reads_the_step_macros_and_answers_alike(backend: str, seed: int) -> None:
+    program = cl.load(text=spec(seed)).program
+    fixed = [fixed_bound(program, SolveRequest(bound=K, verify="none"), default_backend()).status
+             for K in range(4)]
+    search = smallest_bound(program, SolveRequest(search=(0, 3), verify="none"), backend)
+    scanned = [s["status"] for s in search.search]
+    assert scanned == fixed[: len(scanned)]

@@ -78,6 +78,8 @@ class InstantScan:
         decls: list[tuple[str, str]] = []
         texts: list[str] = []
         window = self.window
+        if window is not None and self.last < 0:
+            texts.append(window.macros)
         while self.last < K:
             self.last += 1
             k = self.last

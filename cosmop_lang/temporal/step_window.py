@@ -1,5 +1,6 @@
 """One step of the bound search's encoding, lowered once and printed as text with its instants
-left open: `{0}` is instant k, `{1}` instant k+1; each new instant is `text.format(k, k+1)`.
+left open: `{0}` is instant k, `{1}` instant k+1; the step is one `define-fun` over the symbols of the two
+instants, and each new instant is its application, `call.format(k, k+1)`.
 
 Every formula node but a state variable or a constant gets one Boolean symbol per instant,
 `_lo@N@k` (two `@`: never a state variable's name), defined at k+1 from its children (at k+1,
@@ -81,6 +82,7 @@ class StepWindow:
                 self._names[id(n)] = f"_lo@{i}@"
                 self.symbols.append(f"_lo@{i}@{{0}}")
         self.table = table
+        b = self.b
         first = self._window(True)
         general = self._window(False)
         printer = SmtPrinter(inline_all=True)
@@ -88,8 +90,15 @@ class StepWindow:
         self.first_ends = self._ends_text(printer, first[2])
         if _A in self.first or _A in self.first_ends:
             raise NotWindowed("instant 0 reads the instant before")
-        self.step = self._text(printer, general[0] + [general[1][id(r)][0] for r in every])
-        self.ends = self._ends_text(printer, general[2])
+        # the step and the ends as macros over their symbols, applied per instant: the solver
+        # reads the body once, and each instant is a list of names
+        step_define, step_call = self._macro("_win_step", general[0] + [
+            general[1][id(r)][0] for r in every])
+        ends_define, ends_call = self._macro("_win_end", [b.iff(s, v) for s, v in general[2]])
+        #: the `define-fun`s the step and the ends use (sent once, before them)
+        self.macros = step_define + ends_define
+        self.step = f"(assert {step_call})\n" if step_call else ""
+        self.ends = f"(assert (=> {{2}} {ends_call}))\n" if ends_call else ""
         #: the terms of one window: what an instant adds to the encoding's size
         self.size = len(self.b)
 
@@ -190,6 +199,27 @@ class StepWindow:
             else:  # pragma: no cover - a formula's value is Boolean
                 raise NotWindowed("a constraint that is not Boolean")
         return "".join(out)
+
+    def _macro(self, name: str, terms: list[Term]) -> tuple[str, str]:
+        """(`define-fun` of the conjunction of `terms` over its symbols, its application to
+        them with the instants left open), or ("", constant) when it has no symbol."""
+        from .templates import _symbols
+
+        for t in terms:
+            if not isinstance(t, Term) or t.sort != "Bool":
+                raise NotWindowed("a constraint that is not Boolean")
+        body = self.b.and_(terms)
+        if body is self.b.true:
+            return "", ""
+        symbols = _symbols(body)
+        if not symbols:
+            return "", body.op  # true or false
+        names = sorted(symbols)
+        rename = {sym: f"p{i}" for i, sym in enumerate(names)}
+        text = SmtPrinter(rename=rename, inline_all=True).text(body)
+        params = " ".join(f"(p{i} {symbols[sym]})" for i, sym in enumerate(names))
+        return (f"(define-fun {name} ({params}) Bool {text})\n",
+                f"({name} {' '.join(names)})")
 
     def _ends_text(self, printer: SmtPrinter, ends: list[tuple[Term, Term]]) -> str:
         """`(and ...)` of the ends, with the selector's name left to fill (`{2}`)."""
