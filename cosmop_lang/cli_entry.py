@@ -25,21 +25,45 @@ def main() -> None:
     if argv == ["--version"]:
         from . import __version__
 
-        sys.stdout.write(f"cosmopc {__version__}\n")
-        sys.stdout.flush()
+        _write(f"cosmopc {__version__}\n")
         raise SystemExit(0)
     if argv in _HELP_FLAGS:
         key = _help_key(argv[0])
         text = _kept_help(key)
         if text is not None:
-            sys.stdout.write(text)
-            sys.stdout.flush()
+            _write(text)
             raise SystemExit(0)
         _run_and_keep_help(key)
         return
     from .cli import main as typer_main
 
     typer_main()
+
+
+def _write(text: str) -> None:
+    """Print to stdout as the commands do: a reader that went away ends the run quietly (exit
+    0), a full disk or a closed stdout is `<stdout>: error: cannot write: ...`, exit 2."""
+    try:
+        sys.stdout.write(text)
+        sys.stdout.flush()
+    except BrokenPipeError:
+        _silence_stdout()
+        raise SystemExit(0) from None
+    except (OSError, ValueError, AttributeError) as e:  # (no stdout at all: None)
+        _silence_stdout()
+        reason = getattr(e, "strerror", None) or "stdout is closed"
+        sys.stderr.write(f"<stdout>: error: cannot write: {reason}\n")
+        raise SystemExit(2) from None
+
+
+def _silence_stdout() -> None:
+    """Point stdout at /dev/null, so the flush at exit finds nothing to fail on."""
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, 1)
+    except OSError:
+        pass
+    sys.stdout = open(os.devnull, "w", encoding="utf-8")  # noqa: SIM115 - for the exit
 
 
 def _help_key(flag: str) -> str | None:
@@ -118,6 +142,8 @@ def _run_and_keep_help(key: str | None) -> None:
     from .cli import main as typer_main
 
     real = sys.stdout
+    if real is None:  # no stdout at all
+        _write("")
     tee = _Tee(real)
     sys.stdout = tee  # type: ignore[assignment]
     try:
@@ -127,8 +153,16 @@ def _run_and_keep_help(key: str | None) -> None:
         if done.code in (0, None) and key is not None:
             _keep(key, "".join(tee.kept))
         raise
-    finally:
+    except OSError as e:  # (typer lets a failed write through: say it as the commands do)
         sys.stdout = real
+        _silence_stdout()
+        if isinstance(e, BrokenPipeError):
+            raise SystemExit(0) from None
+        sys.stderr.write(f"<stdout>: error: cannot write: {e.strerror or e}\n")
+        raise SystemExit(2) from None
+    finally:
+        if sys.stdout is tee:
+            sys.stdout = real
 
 
 def _keep(key: str, text: str) -> None:

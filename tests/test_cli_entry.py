@@ -63,3 +63,18 @@ def test_version_is_typer_s_answer(tmp_path: Path) -> None:
 def test_other_commands_go_to_typer(tmp_path: Path) -> None:
     code, _out, err = run(ENTRY, "check", str(ROOT / "examples" / "missing.cltl"), cache=tmp_path)
     assert code == 2 and "typer loaded" in err
+
+
+def test_a_full_disk_is_an_output_error_both_ways(tmp_path: Path) -> None:
+    environ = dict(os.environ, COSMOP_CACHE_DIR=str(tmp_path), PYTHONPATH=str(ROOT))
+    for kept in (False, True):  # typer itself, then the kept text: the same answer
+        if kept:
+            run(ENTRY, "--help", cache=tmp_path)  # (kept for a pipe, as for /dev/full)
+        with open("/dev/full", "w") as full:
+            done = subprocess.run([sys.executable, "-c", ENTRY, "--help"], stdout=full,
+                                  stderr=subprocess.PIPE, text=True, env=environ, timeout=120,
+                                  check=False)
+        assert done.returncode == 2
+        assert done.stderr.startswith("<stdout>: error: cannot write: No space left on device\n")
+        assert "Traceback" not in done.stderr
+        assert done.stderr.endswith("no typer\n" if kept else "typer loaded\n")
