@@ -87,7 +87,7 @@ def _help_key(flag: str) -> str | None:
         parts.append(f"{path}:{st.st_size}:{st.st_mtime_ns}")
     try:
         parts.append(f"tty={os.isatty(sys.stdout.fileno())}")
-        parts.append(f"size={tuple(os.get_terminal_size(sys.__stdout__.fileno()))}")
+        parts.append(f"size={tuple(os.get_terminal_size(sys.__stdout__.fileno()))}")  # type: ignore[union-attr]
     except (OSError, ValueError, AttributeError):
         parts.append("size=none")
     parts.extend(f"{k}={v}" for k, v in sorted(os.environ.items()) if k.startswith(_ENV_PREFIXES))

@@ -123,7 +123,7 @@ class InstantScan:
             asserts += f"(assert (=> {selector} {inv}))\n"
         decls = [(n, s) for n, s in decls if n not in enc._declared]
         enc._declared.update(n for n, _ in decls)
-        session.add(decls + [(selector, "Bool")], defs + inv_defs + asserts)
+        session.add(decls + [(selector, "Bool")], defs + inv_defs + asserts)  # type: ignore[arg-type]
         return selector
 
     def _check_size(self, K: int) -> None:

@@ -24,6 +24,10 @@ class Tok(str):
     """A token: its text, its terminal's name (`type`) and its offsets in the text."""
 
     __slots__ = ("end_pos", "start_pos", "type", "value")
+    type: str
+    value: str
+    start_pos: int
+    end_pos: int
 
 
 class _Inline(list):  # type: ignore[type-arg]
@@ -43,7 +47,7 @@ class Driver:
         self.actions: tuple[dict[str, int], ...] = tables.actions
         self.start_state: int = tables.start_state
         self.end_state: int = tables.end_state
-        self.rules = tuple(
+        self.rules: tuple[Any, ...] = tuple(
             (size, origin, kind, getattr(builder, name) if name else None, include, append_none)
             for size, origin, kind, name, include, append_none in tables.rules)
         #: (state below, state on top, token kind) -> the state on top after the `?rule`
@@ -71,13 +75,13 @@ class Driver:
         values: list[Any] = []
         push_state, push_value = states.append, values.append
         units = self._units
-        kind: str | None = None
+        kind = ""
         while True:
             if pos < end:
                 found = match(text, pos, end)
                 if found is None:
                     raise NotParsed
-                kind = found.lastgroup
+                kind = found.lastgroup  # type: ignore[assignment]  # (every group is named)
                 stop = found.end()
                 if kind in ignore:
                     pos = stop
@@ -91,7 +95,7 @@ class Driver:
             else:
                 kind = "$END"
             while True:
-                action = actions[states[-1]].get(kind)  # type: ignore[arg-type]
+                action = actions[states[-1]].get(kind)
                 if action is None:
                     raise NotParsed
                 if action >= 0:
