@@ -102,26 +102,31 @@ def _consts(consts: dict[str, Any] | None) -> dict[str, Fraction]:
 
 
 def load(spec: str | Path | Source | None = None, *, text: str | None = None,
-         scene: str | Path | Scene | None = None, consts: dict[str, Any] | None = None
-         ) -> Loaded:
-    """Parse, check and expand a spec (a path, a `Source`, or `text=`) with its scene."""
+         scene: str | Path | Scene | None = None, consts: dict[str, Any] | None = None,
+         semantics: str | None = None) -> Loaded:
+    """Parse, check and expand a spec (a path, a `Source`, or `text=`) with its scene;
+    `semantics` ("finite" | "infinite") overrides the spec's `semantics` statement."""
     from .passes.load import load_program
 
     source = spec if isinstance(spec, Source) else _source(spec, text)
     scene_obj = _scene(scene)
     start = time.perf_counter()
-    program = load_program(source, scene_obj, _consts(consts))
+    program = load_program(source, scene_obj, _consts(consts), semantics=semantics)
     return Loaded(program, time.perf_counter() - start)
 
 
-def _loaded(spec: Any, text: str | None, scene: Any, consts: Any) -> Loaded:
+def _loaded(spec: Any, text: str | None, scene: Any, consts: Any,
+            semantics: str | None = None) -> Loaded:
     if isinstance(spec, Loaded):
-        if scene is not None or consts is not None:
-            raise UsageError("a loaded program has its scene and constants: give them to load()")
+        if scene is not None or consts is not None or semantics is not None:
+            raise UsageError("a loaded program has its scene, constants and semantics: give "
+                             "them to load()")
         return spec
     if isinstance(spec, Program):
+        if semantics is not None and semantics != spec.semantics:
+            raise UsageError("a loaded program has its semantics: give it to load()")
         return Loaded(spec)
-    return load(spec, text=text, scene=scene, consts=consts)
+    return load(spec, text=text, scene=scene, consts=consts, semantics=semantics)
 
 
 def request_for(bound: int | str | None = None, *, min_bound: int | None = None,
@@ -149,15 +154,16 @@ def solve(spec: Any = None, *, text: str | None = None, scene: str | Path | Scen
           min_bound: int | None = None, max_bound: int | None = None,
           backend: str | None = None, timeout: float | None = None, explain: bool = False,
           max_terms: int = MAX_TERMS, verify: str = "auto",
-          verify_timeout: float | None = 60.0) -> SolveResult:
+          verify_timeout: float | None = 60.0, semantics: str | None = None) -> SolveResult:
     """Solve a spec: at `bound` (default: the spec's `bound` line), or with `bound="auto"` the
     smallest bound in `min_bound..max_bound` (0..100) that has a trace. A sat answer is
     certified and, for a spec with primitives, carries its plan. `verify` as `cosmopc solve
     --verify`: "auto" (the default) also checks an unsat answer of a small problem on an
-    independent path, "all" every unsat answer, "sat"/"none" none."""
+    independent path, "all" every unsat answer, "sat"/"none" none. `semantics="infinite"`
+    reads the spec over lassos (`result.loop` is the loop's state)."""
     from .pipeline.solve import solve as solve_request
 
-    loaded = _loaded(spec, text, scene, consts)
+    loaded = _loaded(spec, text, scene, consts, semantics)
     request = request_for(bound, min_bound=min_bound, max_bound=max_bound, backend=backend,
                           timeout=timeout, explain=explain, max_terms=max_terms, verify=verify,
                           verify_timeout=verify_timeout)
@@ -205,23 +211,24 @@ def verify(spec: Any = None, *, text: str | None = None, scene: str | Path | Sce
 
 def compile(spec: Any = None, *, text: str | None = None,
             scene: str | Path | Scene | None = None, consts: dict[str, Any] | None = None,
-            bound: int | None = None, max_terms: int = MAX_TERMS) -> str:
+            bound: int | None = None, max_terms: int = MAX_TERMS,
+            semantics: str | None = None) -> str:
     """The SMT-LIB2 script of a spec at one bound (default: the spec's `bound` line)."""
     from .compiler import compile_problem
 
     if isinstance(bound, str):
         raise UsageError(f"compile takes a whole-number bound, not {bound!r} (a search would "
                          "compile one problem per bound it tries)")
-    loaded = _loaded(spec, text, scene, consts)
+    loaded = _loaded(spec, text, scene, consts, semantics)
     return compile_problem(loaded.program, bound, max_terms=max_terms).problem.script()
 
 
 def check(spec: Any = None, *, text: str | None = None,
-          scene: str | Path | Scene | None = None, consts: dict[str, Any] | None = None
-          ) -> list[Diagnostic]:
+          scene: str | Path | Scene | None = None, consts: dict[str, Any] | None = None,
+          semantics: str | None = None) -> list[Diagnostic]:
     """The diagnostics of a spec: empty when it parses, type-checks and expands."""
     try:
-        _loaded(spec, text, scene, consts)
+        _loaded(spec, text, scene, consts, semantics)
     except CosmopError as e:
         return [Diagnostic.of(e)]
     return []

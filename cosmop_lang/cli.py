@@ -37,6 +37,7 @@ from .cli_options import (  # the shared options and helpers of every command
     MaxTermsOpt,
     MinBoundOpt,
     SceneOpt,
+    SemanticsOpt,
     SpecArg,
     TimeoutOpt,
     _check_timeout,
@@ -88,11 +89,11 @@ def _main_options(
 @app.command()
 def check(spec: Path = SpecArg, scene: Path | None = SceneOpt,
           const: list[str] | None = ConstOpt, timeout: float | None = TimeoutOpt,
-          max_memory: int | None = MaxMemoryOpt) -> None:
+          max_memory: int | None = MaxMemoryOpt, semantics: str | None = SemanticsOpt) -> None:
     """Parse and type-check a specification (exit 0 if it is fine, 2 if not)."""
 
     def body() -> int:
-        program = _load(spec, scene, const).program
+        program = _load(spec, scene, const, semantics).program
         n, v = len(program.constraints), len(program.table.vars)
         m = len(program.properties)
         props = f", {m} propert{'ies' if m != 1 else 'y'}" if m else ""
@@ -113,6 +114,7 @@ def compile(
     max_terms: int | None = MaxTermsOpt,
     timeout: float | None = TimeoutOpt,
     max_memory: int | None = MaxMemoryOpt,
+    semantics: str | None = SemanticsOpt,
 ) -> None:
     """Compile to SMT-LIB2 (set-logic, declarations, assertions, check-sat, get-model)."""
 
@@ -125,7 +127,7 @@ def compile(
             raise UsageError("compile needs a number for --bound, not `auto`: a search compiles "
                              "one problem per bound it tries (find K with `solve --bound auto`, "
                              "then compile that K)")
-        loaded = _load(spec, scene, const)
+        loaded = _load(spec, scene, const, semantics)
         _keep_inputs(loaded.program, [scene], [output])
         text = compile_spec(loaded, bound=k,
                             max_terms=MAX_TERMS if max_terms is None else max_terms)
@@ -161,6 +163,7 @@ def solve(
     verify_timeout: float = typer.Option(60.0, "--verify-timeout",
                                          help="seconds per check of an unsat answer"),
     max_memory: int | None = MaxMemoryOpt,
+    semantics: str | None = SemanticsOpt,
 ) -> None:
     """Solve within bound K and print the certified trace (and plan, with primitives).
     Exit 0 sat, 1 unsat, 3 unknown or timeout."""
@@ -173,7 +176,7 @@ def solve(
         from .pipeline import solve as _solve  # noqa: F401
         from .scene import load  # noqa: F401
 
-        loaded = _load(spec, scene, const)
+        loaded = _load(spec, scene, const, semantics)
         program = loaded.program
         _keep_inputs(program, [scene], [plan_out, plan_plot])
         if (plan_out is not None or plan_plot is not None) and not program.table.primitives:
@@ -199,7 +202,7 @@ def solve(
         if result.plan is not None and plan_plot is not None:
             from .report.plot import plot_plan
 
-            plot_plan(program.scene, result.plan, plan_plot)
+            plot_plan(program.scene, result.plan, plan_plot, loop=result.loop)
         return result.exit_code
 
     guarded(body, json_errors=fmt is Format.json, timeout=timeout, max_memory=max_memory)
@@ -348,6 +351,7 @@ def plot(
     const: list[str] | None = ConstOpt,
     max_terms: int | None = MaxTermsOpt,
     max_memory: int | None = MaxMemoryOpt,
+    semantics: str | None = SemanticsOpt,
 ) -> None:
     """Draw the scene and a plan (from --plan, or solved now). Exit 0 drawn, 1 unsat, 3
     unknown."""
@@ -356,7 +360,7 @@ def plot(
         from .report.plot import plot_plan
 
         request = _request(bound, min_bound, max_bound, backend, timeout, max_terms)
-        loaded = _load(spec, scene, const)
+        loaded = _load(spec, scene, const, semantics)
         program = loaded.program
         _keep_inputs(program, [scene, plan], [output])
         scene_obj = program.scene
@@ -368,7 +372,9 @@ def plot(
             from .model.plan import check_plan_steps
             from .model.planfile import read_plan_document
 
-            steps = check_plan_steps(read_plan_document(plan)["plan"], path=str(plan))
+            document = read_plan_document(plan)
+            steps = check_plan_steps(document["plan"], path=str(plan))
+            loop = document.get("loop")
         else:
             if not program.table.primitives:
                 raise UsageError(f"plot draws plans, and {spec} has no primitives")
@@ -376,8 +382,8 @@ def plot(
             if result.plan is None:
                 print(f"{result.status}: no plan to draw within bound {result.bound}")
                 return result.exit_code
-            steps = result.plan
-        plot_plan(scene_obj, steps, output)
+            steps, loop = result.plan, result.loop
+        plot_plan(scene_obj, steps, output, loop=loop)
         print(output)
         return exitcodes.SUCCESS
 
@@ -439,6 +445,9 @@ def run(
         0.0, "--plan-latency", help="seconds the world moves on while each replan is made"
     ),
     fmt: Format = FormatOpt,
+    loops: int = typer.Option(2, "--loops", help="a lasso's plan (infinite semantics): run "
+                              "its loop this many times after the prefix"),
+    semantics: str | None = SemanticsOpt,
 ) -> None:
     """Solve (or load) a plan and execute it with the local controllers among people.
     Exit 0 completed safely, 1 no plan, 2 bad input, 3 unknown, 5 incomplete or unsafe."""
@@ -452,7 +461,7 @@ def run(
         request = _request(bound, min_bound, max_bound, backend, timeout, max_terms)
         k = None if request.search is not None else request.bound
         scene_obj = load_scene(scene)
-        loaded = _load(spec, scene, const)  # checks the spec and the overrides
+        loaded = _load(spec, scene, const, semantics)  # checks the spec and the overrides
         program = loaded.program
         _keep_inputs(program, [scene, plan], [log, plot, animate])
         consts = dict(program.overrides)
@@ -464,7 +473,8 @@ def run(
             backend=backend, timeout=timeout, humans=humans, seed=seed,
             limits=parse_limit_args(limit or []), log_path=log, plot_path=plot,
             animate_path=animate, replan=not no_replan, declared=dict(program.constants),
-            search=request.search, max_terms=request.max_terms, crowd=people, max_time=max_time, plan_latency=plan_latency)
+            search=request.search, max_terms=request.max_terms, crowd=people, max_time=max_time,
+            plan_latency=plan_latency, loops=loops, semantics=semantics)
         if fmt is Format.json:
             from .model.trace import dumps
 
@@ -478,12 +488,13 @@ def run(
 
 class ExampleName(str, Enum):
     cleanup = "cleanup"
+    patrol = "patrol"
     rooms = "rooms"
 
 
 @app.command()
 def example(
-    name: ExampleName = typer.Argument(..., help="cleanup (the paper's Example 1-2) or rooms",
+    name: ExampleName = typer.Argument(..., help="cleanup (the paper's Example 1-2), patrol (a lasso) or rooms",
                                        metavar="NAME"),
     output: Path = typer.Option(..., "--output", "-o", help="folder to write into"),
     rooms: int = typer.Option(9, "--rooms", help="rooms: number of rooms (a square n*n)"),
@@ -497,10 +508,12 @@ def example(
     A file already there with other content is not overwritten without --force."""
 
     def body() -> int:
-        from .examples import write_cleanup, write_rooms
+        from .examples import write_cleanup, write_patrol, write_rooms
 
         if name is ExampleName.cleanup:
             paths = write_cleanup(output, force=force)
+        elif name is ExampleName.patrol:
+            paths = write_patrol(output, force=force)
         else:
             paths = write_rooms(rooms, size, output, bound, force=force)
         for p in paths:

@@ -50,8 +50,10 @@ def _const_values(consts: list[str] | None) -> dict[str, Any]:
     return values
 
 
-def _load(spec: Path, scene: Path | None, consts: list[str] | None = None):
-    """The loaded program (`api.Loaded`) of the command's spec, scene and `--const`s."""
+def _load(spec: Path, scene: Path | None, consts: list[str] | None = None,
+          semantics: str | None = None):
+    """The loaded program (`api.Loaded`) of the command's spec, scene, `--const`s and
+    `--semantics`; warns (stderr) of `G F φ` and `F G φ` under finite semantics."""
     from .api import load
 
     source = _spec_source(spec)
@@ -67,7 +69,14 @@ def _load(spec: Path, scene: Path | None, consts: list[str] | None = None):
         from .scene.load import load_scene
 
         scene_obj = load_scene(scene)
-    loaded = load(source, scene=scene_obj, consts=_const_values(consts))
+    loaded = load(source, scene=scene_obj, consts=_const_values(consts), semantics=semantics)
+    if not loaded.program.infinite:
+        from .passes.semantics import finite_trap_warnings
+
+        for span, message in finite_trap_warnings(loaded.program.constraints):
+            where = f"{span.location()}: " if span is not None else ""
+            snippet = f"\n{span.snippet()}" if span is not None else ""
+            _err(f"{where}warning: {message}{snippet}")
     if given is not None and not loaded.program.table.scenes:
         _err(f"warning: --scene {scene} is ignored: {spec} declares no scene")
     return loaded
@@ -111,6 +120,8 @@ MaxMemoryOpt = typer.Option(None, "--max-memory", min=1, help="stop (exit 3) pas
                             "[half of the machine's memory]")
 MinBoundOpt = typer.Option(None, "--min-bound", help="with --bound auto: first K tried [0]")
 MaxBoundOpt = typer.Option(None, "--max-bound", help="with --bound auto: last K tried [100]")
+SemanticsOpt = typer.Option(None, "--semantics", help="finite (traces 0..K) or infinite "
+                            "(lassos) [the spec's `semantics` line, else finite]")
 FormatOpt = typer.Option(Format.text, "--format", "-f", help="text or json")
 
 

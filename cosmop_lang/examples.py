@@ -1,4 +1,4 @@
-"""`cosmopc example`: write the bundled Clean Up example, or generate a rooms benchmark, each
+"""`cosmopc example`: write the bundled Clean Up or patrol example, or generate a rooms benchmark, each
 with a `cosmop.toml` naming its scene.
 
 A file already there with other content (a task the user edited) is never overwritten
@@ -34,6 +34,16 @@ CONFIG = '# cosmopc and its language server read the scene of task.cltl here\nsc
 def write_cleanup(out_dir: Path, *, force: bool = False) -> list[Path]:
     """Copy the Clean Up task and scene into `out_dir` (see `write_new_files` for `force`)."""
     src = data_dir("examples") / "cleanup"
+    out = _mkdir(out_dir)
+    files = {out / name: (src / name).read_text(encoding="utf-8")
+             for name in ("task.cltl", "scene.toml")}
+    files[out / "cosmop.toml"] = CONFIG
+    return write_new_files(files, force=force, what="the bundled example")
+
+
+def write_patrol(out_dir: Path, *, force: bool = False) -> list[Path]:
+    """Copy the patrol task (infinite semantics: a lasso plan) and its scene into `out_dir`."""
+    src = data_dir("examples") / "patrol"
     out = _mkdir(out_dir)
     files = {out / name: (src / name).read_text(encoding="utf-8")
              for name in ("task.cltl", "scene.toml")}

@@ -75,6 +75,12 @@ class CompilerReplanner:
         self.backend = backend
         self.timeout = timeout
         self.log: list[dict[str, Any]] = []
+        #: the `--semantics` the run was given (None: the spec's own)
+        self.semantics: str | None = None
+        #: the turns of the loop a lasso's run makes (`--loops`), and the first plan's loop:
+        #: (its prefix's steps, its loop's steps), None for a plan without one
+        self.loops = 2
+        self.lasso: tuple[int, int] | None = None
         self._clearance: Fraction | None = None
         self._tried: set[tuple[Any, ...]] = set()  # the plans tried so far (`plan_signature`)
 
@@ -147,7 +153,7 @@ class CompilerReplanner:
                     continue
                 entry["start"] = start.how
                 scene = self.scene_now(state, dict(update, blocking=people), start)
-                program = load_program(self.spec, scene, self.consts)
+                program = load_program(self.spec, scene, self.consts, semantics=self.semantics)
                 outcome = solve(program, SolveRequest(search=(low, high), backend=self.backend,
                                                       timeout=self.timeout))
             except CosmopError as e:
@@ -160,6 +166,12 @@ class CompilerReplanner:
                 return NoPlan(no_plan_avoids(parked(people), update))
             if outcome.plan is not None:
                 steps = [dict(s) for s in outcome.plan]
+                if outcome.loop is not None:  # a lasso from here: the turns left, at least one
+                    from .runtime.plan import unrolled_steps
+
+                    entry["loop"] = outcome.loop
+                    steps = unrolled_steps(steps, outcome.loop,
+                                           self.turns_left(state.get("step", 1)))
                 if start.how == "back":
                     steps.insert(0, {"primitive": "GoTo", "args": [],
                                      "pose": [float(v) for v in start.pose],
@@ -176,10 +188,19 @@ class CompilerReplanner:
                 return steps
         return None
 
+    def turns_left(self, step: int) -> int:
+        """How many turns of a replanned lasso's loop the run still owes at `step`: the
+        `--loops` asked less those the first plan's loop completed (`lasso`), at least 1."""
+        if self.lasso is None:
+            return self.loops
+        prefix, length = self.lasso
+        done = max(0, step - 1 - prefix) // max(1, length)
+        return max(1, self.loops - done)
+
     def clearance(self) -> Fraction:
         """The library's `clearance` this run plans with (0 for a spec without one)."""
         if self._clearance is None:
-            program = load_program(self.spec, self.scene, self.consts)
+            program = load_program(self.spec, self.scene, self.consts, semantics=self.semantics)
             self._clearance = library_constant(program, "clearance", Fraction(0))
         return self._clearance
 
@@ -331,14 +352,16 @@ def run_command(spec: Source, scene: Scene, *, plan_path: Path | None, consts: d
                 declared: dict[str, Fraction | None] | None = None,
                 search: tuple[int, int] | None = None, max_terms: int | None = None,
                 crowd: str = "reactive",
-                max_time: float | None = None, plan_latency: float = 0.0) -> tuple[int, str, dict[str, Any]]:
+                max_time: float | None = None, plan_latency: float = 0.0, loops: int = 2,
+                semantics: str | None = None) -> tuple[int, str, dict[str, Any]]:
     """The whole `run`: returns (exit code, summary text, the summary as a JSON document).
 
     `declared` holds the constants as the user's spec and `--const`s set them (before the
     run's own `RUN_CONSTS`): a plan file solved with less clearance than the run plans with is
     solved again, at its bound, with the run's (and the summary says so). With `search`
     (`--bound auto`), the plan is solved at the smallest bound in that range with one.
-    `crowd`, `max_time` and `plan_latency` go to `run_plan`."""
+    `crowd`, `max_time` and `plan_latency` go to `run_plan`. A lasso's plan (infinite
+    semantics) runs its prefix, then its loop `loops` times, and is complete after that."""
     from . import exitcodes
     from .runtime import load_plan, run_plan
     from .runtime.logfile import check_log_path, write_log
@@ -354,7 +377,9 @@ def run_command(spec: Source, scene: Scene, *, plan_path: Path | None, consts: d
         raise UsageError(f"--plan-latency must be >= 0 seconds, not {plan_latency:g}")
     if crowd not in CROWDS:
         raise UsageError(f"--people must be one of {', '.join(CROWDS)}, not {crowd!r}")
-    program: Program = load_program(spec, scene, consts)
+    if loops < 1:
+        raise UsageError(f"--loops must be 1 or more, not {loops}")
+    program: Program = load_program(spec, scene, consts, semantics=semantics)
     initial = None
     notes: list[str] = []
     if plan_path is not None:
@@ -363,7 +388,8 @@ def run_command(spec: Source, scene: Scene, *, plan_path: Path | None, consts: d
         if short is None:
             steps: list[Any] = list(plan.steps)
             initial = plan
-            K = len(steps)
+            K = plan.bound if plan.loop is not None else len(steps)
+            loop = plan.loop
         else:
             notes.append(short)
             bound = plan.bound
@@ -388,7 +414,19 @@ def run_command(spec: Source, scene: Scene, *, plan_path: Path | None, consts: d
                 {"status": outcome.status, "exit_code": outcome.exit_code, "bound": K,
                  "notes": notes}
         steps = list(outcome.plan)
+        loop = outcome.loop
+    if loop is not None:
+        from .runtime.plan import unrolled_steps
+
+        prefix = f"steps 1..{loop} once, then " if loop > 0 else ""
+        notes.append(f"a lasso: {prefix}the loop (steps {loop + 1}..{len(steps)}) {loops} times")
+        lasso = (loop, len(steps) - loop)
+        steps = unrolled_steps(steps, loop, loops)
+    else:
+        lasso = None
     replanner = CompilerReplanner(spec, scene, consts, K, backend, timeout) if replan else None
+    if replanner is not None:
+        replanner.semantics, replanner.loops, replanner.lasso = semantics, loops, lasso
     result = run_plan(scene, steps, humans=humans, seed=seed, limits=limits, replan=replanner,
                       initial=initial, crowd=crowd, max_time=max_time, plan_latency=plan_latency)
     if log_path is not None:

@@ -30,7 +30,8 @@ FILES = sorted([*ROOT.glob("stdlib/*.cltl"), *ROOT.glob("examples/**/*.cltl"),
                 ROOT / "tests" / "editors" / "all_tokens.cltl"])
 TEXTMATE = ("vscode-textmate@9.2.0", "vscode-oniguruma@2.0.1")
 
-DECLARATION = {"var", "const", "set", "enum", "bound", "def", "spec", "import", "scene",
+DECLARATION = {"var", "const", "set", "enum", "bound", "semantics", "finite", "infinite", "def",
+               "spec", "import", "scene",
                "primitive", "frame", "init"}
 TEMPORAL = {"X", "wX", "Y", "Z", "F", "G", "O", "H", "U", "W", "R", "M", "S", "T", "until",
             "since", "release", "eventually", "always", "once", "historically", "last"}

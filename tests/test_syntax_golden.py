@@ -105,8 +105,9 @@ def test_the_reserved_words_are_the_grammar_words_docs_language_md_lists() -> No
     words = {w for chunk in re.findall(r"`([^`]+)`", listed) for w in chunk.split()}
     parser = _engine().parser
     assert reserved_words(parser) == words
-    assert statement_words(parser) == {"var", "const", "set", "enum", "bound", "def", "spec",
-                                       "import", "scene", "primitive", "frame", "init", "property"}
+    assert statement_words(parser) == {"var", "const", "set", "enum", "bound", "semantics", "def",
+                                       "spec", "import", "scene", "primitive", "frame", "init",
+                                       "property"}
 
 
 if __name__ == "__main__":  # pragma: no cover

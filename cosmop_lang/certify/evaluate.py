@@ -23,9 +23,13 @@ Values = dict[tuple[str, tuple[str, ...]], list[Any]]
 class Evaluator:
     """Truth values of core formulas over one concrete trace of length K+1."""
 
-    def __init__(self, values: Values, bound: int, enum_index: dict[str, int]) -> None:
+    def __init__(self, values: Values, bound: int, enum_index: dict[str, int],
+                 loop: int | None = None) -> None:
+        """With `loop`, the trace is a lasso: the successor of instant `bound` is `loop`
+        (infinite semantics; `certify.lasso` unrolls the loop for the past first)."""
         self.values = values
         self.K = bound
+        self.loop = loop
         self.enum_index = enum_index
         self._truth: dict[int, list[bool]] = {}
         #: per term (by id): its value at each instant (see `_term_row`)
@@ -54,7 +58,15 @@ class Evaluator:
         return self._truth[id(n.args[i])]
 
     def _until(self, phi: list[bool], psi: list[bool], k: int) -> bool:
-        return any(psi[i] and all(phi[j] for j in range(k, i)) for i in range(k, self.K + 1))
+        if self.loop is not None:  # on a lasso: one more turn of the loop holds every witness
+            phi, psi = phi + phi[self.loop:], psi + psi[self.loop:]
+        return any(psi[i] and all(phi[j] for j in range(k, i)) for i in range(k, len(psi)))
+
+    def _succ(self, k: int) -> int | None:
+        """The instant after k: none after K on a trace, the loop's start on a lasso."""
+        if k < self.K:
+            return k + 1
+        return self.loop
 
     def _since(self, phi: list[bool], psi: list[bool], k: int) -> bool:
         return any(psi[i] and all(phi[j] for j in range(i + 1, k + 1)) for i in range(k + 1))
@@ -88,10 +100,14 @@ class Evaluator:
         return [x == y for x, y in zip(a, b)]
 
     def f_last0(self, n: Node) -> list[bool]:
+        if self.loop is not None:
+            raise InternalError("internal: `last` on a lasso")
         return [k == self.K for k in self._instants()]
 
     def f_lastf(self, n: Node) -> list[bool]:
         # last(φ) = F(last & φ)
+        if self.loop is not None:
+            raise InternalError("internal: `last(φ)` on a lasso")
         a = self._kid(n)
         both = [k == self.K and a[k] for k in self._instants()]
         true = [True] * (self.K + 1)
@@ -99,11 +115,11 @@ class Evaluator:
 
     def f_X(self, n: Node) -> list[bool]:
         a = self._kid(n)
-        return [k < self.K and a[k + 1] for k in self._instants()]
+        return [(j := self._succ(k)) is not None and a[j] for k in self._instants()]
 
     def f_wX(self, n: Node) -> list[bool]:
         a = self._kid(n)
-        return [k == self.K or a[k + 1] for k in self._instants()]
+        return [(j := self._succ(k)) is None or a[j] for k in self._instants()]
 
     def f_Y(self, n: Node) -> list[bool]:
         a = self._kid(n)
@@ -146,7 +162,8 @@ class Evaluator:
 
     def f_W(self, n: Node) -> list[bool]:  # φ W ψ = (φ U ψ) | G φ
         phi, psi = self._kid(n, 0), self._kid(n, 1)
-        return [self._until(phi, psi, k) or all(phi[k:]) for k in self._instants()]
+        tail = phi[self.loop:] if self.loop is not None else []
+        return [self._until(phi, psi, k) or all(phi[k:] + tail) for k in self._instants()]
 
     def f_M(self, n: Node) -> list[bool]:  # φ M ψ = ψ U (φ & ψ)
         phi, psi = self._kid(n, 0), self._kid(n, 1)
@@ -245,7 +262,7 @@ class Evaluator:
                 if inner is None:
                     row = None
                 elif t.attr in ("next", "wnext"):
-                    row = inner[1:] + [None]
+                    row = inner[1:] + [None if self.loop is None else inner[self.loop]]
                 else:
                     row = [None] + inner[:-1]
             elif op in _ARITH and all(rows[id(a)] is not None for a in t.args):
@@ -272,8 +289,8 @@ class Evaluator:
         while stack:
             t, i = stack.pop()
             if t.op == "shift":
-                j = i + (1 if t.attr in ("next", "wnext") else -1)
-                if not 0 <= j <= self.K:
+                j = self._shifted(t, i)
+                if j is None:
                     if t.attr in ("next", "prev"):
                         strong = True
                     else:
@@ -303,8 +320,8 @@ class Evaluator:
         if op == "member":
             return self.enum_index[t.attr[1]]
         if op == "shift" and t.args[0].op == "var":
-            j = k + (1 if t.attr in ("next", "wnext") else -1)
-            if 0 <= j <= self.K:
+            j = self._shifted(t, k)
+            if j is not None:
                 return _exact(self.values[t.args[0].attr][j])
         return None
 
@@ -318,7 +335,7 @@ class Evaluator:
             if key in out:
                 continue
             if t.op == "shift":
-                j = i + (1 if t.attr in ("next", "wnext") else -1)
+                j = self._shifted(t, i)
                 inner = (id(t.args[0]), j)
                 if inner in out:
                     out[key] = out[inner]
@@ -340,6 +357,12 @@ class Evaluator:
             out[key] = self._term_value(t, i, out)
         return out[(id(root), k)]
 
+    def _shifted(self, t: Node, i: int) -> int | Any:
+        """The instant a shift at i reads; None when it leaves the trace."""
+        if t.attr in ("next", "wnext"):
+            return self._succ(i)
+        return i - 1 if i > 0 else None
+
     def _term_value(self, t: Node, i: int, out: dict[tuple[int, int], Fraction]) -> Fraction:
         op = t.op
         if op == "num":
@@ -349,7 +372,7 @@ class Evaluator:
         if op == "member":
             return Fraction(self.enum_index[t.attr[1]])
         if op == "shift":
-            j = i + (1 if t.attr in ("next", "wnext") else -1)
+            j = self._shifted(t, i)
             return out[(id(t.args[0]), j)]
         if op == "ite":
             cond = self.truth(t.args[0])[i]

@@ -29,10 +29,18 @@ def certify(program: Program, trace: Trace) -> None:
                 if not (isinstance(v, int) and 0 <= v < n):
                     raise CertificationError(
                         f"certification failed: {key[0]} at instant {k} is {v!r}, not a member")
-    evaluator = Evaluator(values, trace.bound, enum_index)
+    if trace.loop is None:
+        evaluator = Evaluator(values, trace.bound, enum_index)
+    else:  # a lasso: its past unrolled, its steps include the one from K back to the loop
+        from .lasso import past_turns, unroll
+
+        turns = past_turns([c.formula for c in program.constraints])
+        long_values, last, after = unroll(values, trace.bound, trace.loop, turns)
+        evaluator = Evaluator(long_values, last, enum_index, loop=after)
+    steps = trace.bound + (1 if trace.loop is not None else 0)
     for c in program.constraints:
         truth = evaluator.truth(c.formula)
-        instants = [0] if c.instants == "initial" else list(range(trace.bound))
+        instants = [0] if c.instants == "initial" else list(range(steps))
         for k in instants:
             if not truth[k]:
                 raise CertificationError(
@@ -48,5 +56,10 @@ def certify_from_source(program: Program, trace: Trace) -> None:
     independently of the expansion and the encoding; raise if a piece fails."""
     from .source_eval import certify_source
 
+    turns = None
+    if trace.loop is not None:
+        from .lasso import past_turns
+
+        turns = past_turns([c.formula for c in program.constraints])
     certify_source(program.modules, program.scene, program.overrides, trace.values,
-                   trace.bound)
+                   trace.bound, loop=trace.loop, turns=turns)

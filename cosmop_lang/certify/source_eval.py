@@ -135,13 +135,16 @@ def trace_values(prog: SourceProgram, values: dict[Key, list[Any]], bound: int
 
 @deep
 def certify_source(modules: list[P.Module], scene: Scene | None, consts: dict[str, Any] | None,
-                   values: dict[Key, list[Any]], bound: int) -> SourceProgram:
+                   values: dict[Key, list[Any]], bound: int, loop: int | None = None,
+                   turns: int | None = None) -> SourceProgram:
     """Check every piece of the program on the trace; raise a CertificationError if one fails.
 
-    `values` maps (variable, index) to its values at 0..bound (enums as member names)."""
+    `values` maps (variable, index) to its values at 0..bound (enums as member names). With
+    `loop` the trace is a lasso (its last state followed by state `loop`), judged with its loop
+    unrolled `turns` more times for the past (`certify.lasso`)."""
     prog = read_program(modules, scene, consts)
     numeric = trace_values(prog, values, bound)
-    failed = first_violation(prog, numeric, bound)
+    failed = first_violation(prog, numeric, bound, loop, turns or 1)
     if failed is not None:
         piece, k = failed
         where = piece.span.location() if piece.span is not None else "?"
@@ -152,12 +155,21 @@ def certify_source(modules: list[P.Module], scene: Scene | None, consts: dict[st
     return prog
 
 
-def first_violation(prog: SourceProgram, numeric: dict[Key, list[Any]], bound: int
-                    ) -> tuple[Piece, int] | None:
+def first_violation(prog: SourceProgram, numeric: dict[Key, list[Any]], bound: int,
+                    loop: int | None = None, turns: int = 1) -> tuple[Piece, int] | None:
     """The first piece (in program order) and instant the trace violates; None if none.
 
-    `numeric` holds the values with enums as member indices (see `trace_values`)."""
-    interp = Interpreter(prog, bound, ConcreteAlgebra(numeric))
+    `numeric` holds the values with enums as member indices (see `trace_values`); with `loop`
+    the trace is a lasso, whose steps include the one from `bound` back to `loop`."""
+    steps = bound
+    if loop is None:
+        interp = Interpreter(prog, bound, ConcreteAlgebra(numeric))
+    else:
+        from .lasso import unroll
+
+        numeric, last, after = unroll(numeric, bound, loop, turns)
+        interp = Interpreter(prog, last, ConcreteAlgebra(numeric), loop=after)
+        steps = bound + 1
     actions = numeric.get((ACTION, ()))
     for piece in prog.pieces:
         env: dict[str, Any] = {}
@@ -170,28 +182,30 @@ def first_violation(prog: SourceProgram, numeric: dict[Key, list[Any]], bound: i
         elif piece.instance is not None:
             assert actions is not None
             index = prog.enums[ACTION_ENUM].index(piece.instance.member)
-            instants = [k for k in range(bound) if actions[k] == index]
+            instants = [k for k in range(steps) if actions[k] == index]
         else:
-            instants = list(range(bound))
+            instants = list(range(steps))
         for k in instants:
             if not rows[k]:
                 return piece, k
     return None
 
 
-def derive_plan(prog: SourceProgram, values: dict[Key, list[Any]], bound: int
-                ) -> list[dict[str, Any]] | None:
+def derive_plan(prog: SourceProgram, values: dict[Key, list[Any]], bound: int,
+                loop: int | None = None) -> list[dict[str, Any]] | None:
     """The plan of a trace, read on the certifier's side; None without primitives.
 
     Step k+1 is the action at k (primitive and elements) with the pose (x, y, heading) and the
-    objects (bx, by, carried) at k+1, as docs/language.md describes it."""
+    objects (bx, by, carried) at k+1, as docs/language.md describes it. On a lasso (`loop`)
+    there is one step more, from state `bound` to state `loop`."""
     if ACTION not in prog.vars:
         return None
     pose_keys = [(n, ()) for n in ("x", "y", "heading")]
     has_pose = all(n in prog.vars and not prog.vars[n].instances[0] for n in ("x", "y", "heading"))
     fields = {"bx": "x", "by": "y", "carried": "carried"}
     plan = []
-    for k in range(bound):
+    succ = list(range(1, bound + 1)) + ([loop] if loop is not None else [])
+    for k, after in enumerate(succ):
         inst = prog.instances[values[(ACTION, ())][k]]
         objects: dict[str, dict[str, Any]] = {}
         for name, field in fields.items():
@@ -200,12 +214,12 @@ def derive_plan(prog: SourceProgram, values: dict[Key, list[Any]], bound: int
                 continue
             for index in var.instances:
                 if len(index) == 1:
-                    objects.setdefault(index[0], {})[field] = values[(name, index)][k + 1]
+                    objects.setdefault(index[0], {})[field] = values[(name, index)][after]
         plan.append({
             "step": k + 1,
             "primitive": inst.primitive.name,
             "args": [e.name for e in inst.elements],
-            "pose": [values[key][k + 1] for key in pose_keys] if has_pose else None,
+            "pose": [values[key][after] for key in pose_keys] if has_pose else None,
             "objects": objects,
         })
     return plan

@@ -132,9 +132,13 @@ _FOLD: dict[str, Callable[..., Any]] = {
 class Interpreter:
     """Rows of formulas and terms of one program for bound K, over one algebra."""
 
-    def __init__(self, prog: SourceProgram, bound: int, alg: Algebra) -> None:
+    def __init__(self, prog: SourceProgram, bound: int, alg: Algebra,
+                 loop: int | None = None) -> None:
+        """With `loop`, the instants 0..bound are a lasso whose last instant is followed by
+        `loop` (infinite semantics, its past unrolled by `certify.lasso`)."""
         self.prog = prog
         self.K = bound
+        self.loop = loop
         self.alg = alg
         self._memo: dict[tuple[Any, ...], Any] = {}
         self._consts: dict[str, Any] = {}
@@ -284,6 +288,8 @@ class Interpreter:
         return self.const_formula(bool(node.attr))
 
     def r_last0(self, node: Node, env: dict[str, Any]) -> FRow:
+        if self.loop is not None:
+            raise CertificationError("certification: `last` on a lasso", node.span)
         return FRow([k == self.K for k in self._instants()])
 
     # ---- quantifiers and chains ----
@@ -361,7 +367,11 @@ class Interpreter:
 
     # ---- temporal operators, from their definitions (§7) ----
     def _until(self, phi: list[Any], psi: list[Any]) -> list[Any]:
-        """φ U ψ at k: ψ at some i in [k, K] and φ at every j in [k, i)."""
+        """φ U ψ at k: ψ at some i in [k, K] and φ at every j in [k, i); on a lasso, along
+        the word from k (one more turn of the loop holds every witness)."""
+        if self.loop is not None:
+            n = len(psi)
+            return self.alg.until(phi + phi[self.loop:], psi + psi[self.loop:])[:n]
         return self.alg.until(phi, psi)
 
     def _since(self, phi: list[Any], psi: list[Any]) -> list[Any]:
@@ -376,7 +386,9 @@ class Interpreter:
         K, alg, op = self.K, self.alg, node.op
         true = [True] * (K + 1)
         ks = self._instants()
-        if op == "X":
+        if op in ("X", "wX") and self.loop is not None:  # X and wX coincide on a lasso
+            row = [alg.and_([args[0][k + 1 if k < K else self.loop]]) for k in ks]
+        elif op == "X":
             row = [k < K and alg.and_([args[0][k + 1]]) for k in ks]
         elif op == "wX":
             row = [k == K or alg.or_([args[0][k + 1]]) for k in ks]
@@ -406,6 +418,8 @@ class Interpreter:
             row = self._until(args[1], [alg.and_([a, b]) for a, b in zip(args[0], args[1])])
         elif op == "T":  # φ T ψ = !(!φ S !ψ)
             row = self._neg(self._since(self._neg(args[0]), self._neg(args[1])))
+        elif op == "lastf" and self.loop is not None:
+            raise CertificationError("certification: `last(φ)` on a lasso", node.span)
         elif op == "lastf":  # last(φ) = F(last & φ)
             row = self._until(true, [alg.and_([k == K, args[0][k]]) for k in ks])
         else:  # pragma: no cover - the rule table lists only the operators above
@@ -457,6 +471,8 @@ class Interpreter:
         values, verdict = [], []
         for i in self._instants():
             j = i + step
+            if j == self.K + 1 and self.loop is not None:
+                j = self.loop
             if 0 <= j <= self.K:
                 values.append(t.values[j])
                 verdict.append(t.verdict[j])

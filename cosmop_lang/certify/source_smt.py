@@ -81,8 +81,11 @@ def _as(x: Any, sort: str) -> str:
 class SymbolicAlgebra:
     """The interpreter's operations on SMT terms; Python bools and numbers are constants."""
 
-    def __init__(self, prog: SourceProgram) -> None:
+    def __init__(self, prog: SourceProgram, state_of: Any = None) -> None:
+        """`state_of` maps an instant to the state whose symbols it reads (a lasso's loop
+        written out, `certify.lasso`); by default every instant is its own state."""
         self.prog = prog
+        self.state_of = state_of or (lambda k: k)
         self.defines: list[str] = []
         self._shared: dict[str, str] = {}
         self.sorts_used: set[str] = set()
@@ -98,6 +101,7 @@ class SymbolicAlgebra:
         return name
 
     def var(self, key: Key, k: int) -> Any:
+        k = self.state_of(k)
         var = self.prog.vars[key[0]]
         if var.type == "bool":
             return symbol(key, k)
@@ -231,10 +235,22 @@ def encode(modules: list[P.Module], scene: Scene | None, consts: dict[str, Any] 
 
 
 @deep
-def encode_program(prog: SourceProgram, bound: int) -> PlainEncoding:
-    """The plain encoding of a program already read (`source_program.read_program`)."""
-    alg = SymbolicAlgebra(prog)
-    interp = Interpreter(prog, bound, alg)
+def encode_program(prog: SourceProgram, bound: int, loop: int | None = None,
+                   turns: int = 1) -> PlainEncoding:
+    """The plain encoding of a program already read (`source_program.read_program`). With
+    `loop`, of its lassos that go back to state `loop` (infinite semantics): the instants are
+    the loop written out `turns` more times (`certify.lasso`), each reading its state's
+    symbols, and the steps include the one from `bound` back to `loop`."""
+    steps = bound
+    if loop is None:
+        alg = SymbolicAlgebra(prog)
+        interp = Interpreter(prog, bound, alg)
+    else:
+        length = bound - loop + 1
+        last = bound + turns * length
+        alg = SymbolicAlgebra(prog, lambda k: k if k <= bound else loop + (k - loop) % length)
+        interp = Interpreter(prog, last, alg, loop=last - length + 1)
+        steps = bound + 1
     asserts: list[str] = []
 
     def hold(x: Any) -> None:
@@ -250,7 +266,7 @@ def encode_program(prog: SourceProgram, bound: int) -> PlainEncoding:
         if piece.instants == "initial":
             hold(rows[0])
             continue
-        for k in range(bound):
+        for k in range(steps):
             if piece.instance is not None:
                 index = prog.enums[ACTION_ENUM].index(piece.instance.member)
                 chosen = alg.rel("==", alg.var((ACTION, ()), k), index)

@@ -63,19 +63,28 @@ def encoding_size(prog: SourceProgram, bound: int) -> int:
 
 def check_unsat(modules: list[P.Module], scene: Scene | None, consts: dict[str, Any] | None,
                 bound: int, exclude: Iterable[str], timeout: float | None = None,
-                answered_by: str = "") -> str:
-    """Re-decide an unsat answer for bound `bound` independently (see the module docstring)."""
+                answered_by: str = "", turns: int | None = None) -> str:
+    """Re-decide an unsat answer for bound `bound` independently (see the module docstring).
+
+    With `turns` (infinite semantics) the answer is "no lasso": each loop index 0..bound is
+    one plain problem (its loop written out `turns` more times), and every one must be unsat."""
     exclude = list(exclude)
     checker = second_solver(exclude)
     if checker is None:
         return "no second solver"
     prog = read_program(modules, scene, consts)
-    try:
-        encoding = encode_program(prog, bound)
-    except EncodingTooLarge:
-        return "skipped"  # only with --verify all on a long bound: see source_smt.MAX_SHARED
-    return solve_plain(prog, encoding, bound, checker, timeout,
-                       answered_by or ", ".join(exclude))
+    loops: list[int | None] = [None] if turns is None else list(range(bound + 1))
+    status = f"checked:{checker}"
+    for loop in loops:
+        try:
+            encoding = encode_program(prog, bound, loop, turns or 1)
+        except EncodingTooLarge:
+            return "skipped"  # only with --verify all on a long bound: see source_smt.MAX_SHARED
+        status = solve_plain(prog, encoding, bound, checker, timeout,
+                             answered_by or ", ".join(exclude), loop, turns)
+        if status != f"checked:{checker}":
+            return status
+    return status
 
 
 def plain_answer(prog: SourceProgram, encoding: PlainEncoding, bound: int, checker: str,
@@ -93,7 +102,8 @@ def plain_answer(prog: SourceProgram, encoding: PlainEncoding, bound: int, check
 
 
 def solve_plain(prog: SourceProgram, encoding: PlainEncoding, bound: int, checker: str,
-                timeout: float | None, answered_by: str) -> str:
+                timeout: float | None, answered_by: str, loop: int | None = None,
+                turns: int | None = None) -> str:
     status, values = plain_answer(prog, encoding, bound, checker, timeout)
     if status == "unsat":
         return f"checked:{checker}"
@@ -102,14 +112,16 @@ def solve_plain(prog: SourceProgram, encoding: PlainEncoding, bound: int, checke
     from .source_eval import certify_source
 
     try:
-        certify_source(prog.modules, prog.scene, prog.overrides, values, bound)
+        certify_source(prog.modules, prog.scene, prog.overrides, values, bound, loop=loop,
+                       turns=turns)
     except CertificationError as e:
         verdict = f"its model fails certification ({e}), so the plain encoding is at fault"
     else:
         verdict = "its model passes certification from the source, so the unsat answer is wrong"
+    lasso = f" (a lasso back to state {loop})" if loop is not None else ""
     raise CertificationError(
         f"unsat check failed: {answered_by} answered unsat within bound {bound}, but {checker} "
-        f"answered sat on the plain encoding of the source program; {verdict}. This is a bug in "
+        f"answered sat{lasso} on the plain encoding of the source program; {verdict}. This is a bug in "
         "cosmop-lang, please report it with the input files")
 
 

@@ -72,6 +72,8 @@ class SymbolTable:
     #: `property NAME := φ` statements, in order (names of their own: they name reports)
     properties: list[P.PropertyDecl] = field(default_factory=list)
     bound: P.BoundDecl | None = None
+    #: the `semantics` statements (agreeing ones may repeat across imports), the first kept
+    semantics: P.SemanticsDecl | None = None
     scenes: dict[str, tuple[P.SceneDecl, Scene | None]] = field(default_factory=dict)
     #: scene name -> where the user's own file asks for it: its `scene` line, else the `import`
     #: that brings in the library declaring it (errors about a missing scene point there)
@@ -200,6 +202,15 @@ def _collect_decl(
             raise NameError_("a second `bound`; a file may give one default bound",
                              [decl.span, table.bound.span])
         table.bound = decl
+    elif isinstance(decl, P.SemanticsDecl):
+        if table.semantics is not None and table.semantics.kind != decl.kind:
+            first = table.semantics
+            raise NameError_(
+                f"`semantics {decl.kind}` conflicts with `semantics {first.kind}` at "
+                f"{first.span.location()}; a program is read over one kind of trace",
+                [decl.span, first.span])
+        if table.semantics is None:
+            table.semantics = decl
     elif isinstance(decl, P.PrimitiveDecl):
         if any(p.name == decl.name for p in table.primitives):
             prev = next(p for p in table.primitives if p.name == decl.name)

@@ -312,6 +312,8 @@ def statement_head(decl: P.Decl) -> tuple[str, Node | None]:
         return f"enum {decl.name} {{ {', '.join(decl.members)} }}", None
     if isinstance(decl, P.BoundDecl):
         return "bound", decl.value
+    if isinstance(decl, P.SemanticsDecl):
+        return f"semantics {decl.kind}", None
     if isinstance(decl, P.DefDecl):
         params = "" if decl.params is None else f"({', '.join(decl.params)})"
         return f"def {decl.name}{params} :=", decl.body

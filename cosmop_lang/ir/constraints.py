@@ -23,7 +23,7 @@ class Constraint:
     span: Span | None
     formula: Node
     #: instants at which `formula` must hold
-    instants: str = "initial"  # 'initial' | 'steps' (0..K-1)
+    instants: str = "initial"  # 'initial' | 'steps' (0..K-1; 0..K on a lasso)
 
 
 @dataclass
@@ -51,6 +51,12 @@ class Program:
     #: the `property NAME := φ` statements, expanded (name, span, formula at instant 0): what
     #: `cosmopc verify` checks; not part of the problem a solve answers
     properties: list[Constraint] = field(default_factory=list)
+    #: 'finite' (traces 0..K) or 'infinite' (lassos: states 0..K and a loop back to some l)
+    semantics: str = "finite"
+
+    @property
+    def infinite(self) -> bool:
+        return self.semantics == "infinite"
 
     @property
     def scene(self) -> Any:

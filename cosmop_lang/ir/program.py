@@ -67,6 +67,14 @@ class BoundDecl:
 
 
 @dataclass(frozen=True)
+class SemanticsDecl:
+    """`semantics finite` or `semantics infinite`: the traces a spec is read over."""
+
+    span: Span
+    kind: str  # 'finite' | 'infinite'
+
+
+@dataclass(frozen=True)
 class DefDecl:
     name: str
     span: Span
@@ -130,8 +138,8 @@ class PropertyDecl:
 
 
 Decl = (
-    VarDecl | ConstDecl | SetDecl | EnumDecl | BoundDecl | DefDecl | SpecDecl | ImportDecl
-    | SceneDecl | PrimitiveDecl | FrameDecl | InitDecl | PropertyDecl
+    VarDecl | ConstDecl | SetDecl | EnumDecl | BoundDecl | SemanticsDecl | DefDecl | SpecDecl
+    | ImportDecl | SceneDecl | PrimitiveDecl | FrameDecl | InitDecl | PropertyDecl
 )
 
 
@@ -158,6 +166,7 @@ __all__ = [
     "PrimitiveDecl",
     "PropertyDecl",
     "SceneDecl",
+    "SemanticsDecl",
     "SetDecl",
     "SetRef",
     "SpecDecl",

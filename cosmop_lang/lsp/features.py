@@ -57,6 +57,8 @@ OPERATORS: dict[str, str] = {
     "set": "`set S = {a, b}`: a finite set; its elements are global names",
     "enum": "`enum E { a, b }`: an enumeration type",
     "bound": "`bound K`: the default bound (instants 0..K)",
+    "semantics": "`semantics finite | infinite`: traces 0..K (the default), or lassos: states "
+                 "0..K whose last is followed by a loop state l (infinitely often: `G F φ`)",
     "def": "`def f(x, ...) := φ`: a macro, inlined where it is used",
     "spec": "`spec φ`: φ must hold at instant 0",
     "import": "`import lib`: use lib.cltl (the bundled stdlib first, then beside this file)",
@@ -375,7 +377,7 @@ def _set_candidates(analysis: Analysis, index: NameIndex) -> list[Candidate]:
 
 
 _STATEMENT_START = re.compile(
-    r"^[ \t]*(var|const|set|enum|bound|def|spec|import|scene|primitive|frame|init)\b",
+    r"^[ \t]*(var|const|set|enum|bound|semantics|def|spec|import|scene|primitive|frame|init)\b",
     re.MULTILINE)
 _BOUND_NAME = re.compile(
     r"(?:\b(?:forall|exists)\s+|,\s*|\[\s*)([A-Za-z_][A-Za-z0-9_]*)\s+in\b")

@@ -364,6 +364,7 @@ _SYMBOL_KINDS = {
     P.DefDecl: T.SymbolKind.Function, P.PrimitiveDecl: T.SymbolKind.Method,
     P.SpecDecl: T.SymbolKind.Event, P.InitDecl: T.SymbolKind.Event,
     P.FrameDecl: T.SymbolKind.Event, P.BoundDecl: T.SymbolKind.Number,
+    P.SemanticsDecl: T.SymbolKind.Property,
     P.ImportDecl: T.SymbolKind.Module, P.SceneDecl: T.SymbolKind.Namespace,
     P.PropertyDecl: T.SymbolKind.Property,
 }

@@ -41,19 +41,21 @@ def _objects(trace: Trace, k: int) -> dict[str, Any]:
 
 
 def extract_plan(program: Any, trace: Trace) -> list[dict[str, Any]] | None:
-    """The plan of a trace, or None when the program has no primitives."""
+    """The plan of a trace, or None when the program has no primitives. A lasso's plan has
+    K+1 steps: the last goes from state K back to state `trace.loop`."""
     if (ACTION_VAR, ()) not in trace.values:
         return None
     actions = trace.values[(ACTION_VAR, ())]
     plan = []
-    for k in range(trace.bound):
+    succ = list(range(1, trace.bound + 1)) + ([trace.loop] if trace.loop is not None else [])
+    for k, after in enumerate(succ):
         name, args = _split_action(str(actions[k]))
         plan.append({
             "step": k + 1,
             "primitive": name,
             "args": args,
-            "pose": _pose(trace, k + 1),
-            "objects": _objects(trace, k + 1),
+            "pose": _pose(trace, after),
+            "objects": _objects(trace, after),
         })
     return plan
 

@@ -67,7 +67,9 @@ def plan_table(plan: list[dict[str, Any]], trace: Trace | None = None) -> str:
         pose = s["pose"]
         where = ([str(pose[0]), str(pose[1]), heading_text(pose[2])] if pose is not None
                  else ["", "", ""])
-        values = [text_value(trace.values[key][s["step"]]) for _, key in extra] if trace else []
+        # (a lasso's last step, K+1, ends in the loop's state)
+        at = s["step"] if trace is None or s["step"] <= trace.bound else trace.loop
+        values = [text_value(trace.values[key][at]) for _, key in extra] if trace else []
         rows.append([str(s["step"]), _label(s), *(where if has_pose else []), *values])
     rows = _collapse_waits(rows, plan)
     table = [header, *rows]

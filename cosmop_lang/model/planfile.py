@@ -26,9 +26,11 @@ PLAN_FORMAT = "cosmop-plan/1"
 
 
 def plan_document(program: Any, trace: Trace, plan: list[dict[str, Any]]) -> dict[str, Any]:
-    """The plan file's object: spec, scene, bound, initial state, steps and constants."""
+    """The plan file's object: spec, scene, bound, initial state, steps and constants; a
+    lasso's (infinite semantics) also its `loop`: the last step goes back to state `loop`, and
+    steps loop+1..bound+1 repeat forever."""
     scene = program.scene
-    return {
+    document = {
         "format": PLAN_FORMAT,
         "spec": program.source.name,
         "scene": scene.name if scene is not None else "",
@@ -37,6 +39,9 @@ def plan_document(program: Any, trace: Trace, plan: list[dict[str, Any]]) -> dic
         "initial": initial_state_json(trace),
         "plan": plan,
     }
+    if trace.loop is not None:
+        document["loop"] = trace.loop
+    return document
 
 
 def write_plan(path: str | Path, document: dict[str, Any]) -> None:
@@ -84,10 +89,19 @@ def check_document(data: Any, path: str | None = None) -> None:
             raise PlanError(f"missing key {key!r} in 'initial'", path=path)
     if not isinstance(data["plan"], list):
         raise PlanError(f"'plan' must be a list of steps, not {kind_of(data['plan'])}", path=path)
-    if len(data["plan"]) > bound:
-        raise PlanError(f"the plan has {counted(len(data['plan']), 'step')}, more than its bound "
-                        f"{bound}",
+    loop = data.get("loop")
+    if loop is not None and (isinstance(loop, bool) or not isinstance(loop, int)
+                             or not 0 <= loop <= bound):
+        raise PlanError(f"'loop' must be an integer from 0 to the bound {bound}, not {loop!r}",
                         path=path)
+    most = bound + 1 if loop is not None else bound  # a lasso's last step closes the loop
+    if len(data["plan"]) > most:
+        raise PlanError(f"the plan has {counted(len(data['plan']), 'step')}, more than its bound "
+                        f"{bound}{' allows on a lasso' if loop is not None else ''}",
+                        path=path)
+    if loop is not None and len(data["plan"]) != bound + 1:
+        raise PlanError(f"a lasso's plan (with 'loop') has bound + 1 = {bound + 1} steps, not "
+                        f"{len(data['plan'])}", path=path)
     consts = data.get("consts", {})
     if not isinstance(consts, dict) or not all(
             isinstance(v, (int, float, str)) and not isinstance(v, bool) for v in consts.values()):

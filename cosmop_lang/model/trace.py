@@ -25,6 +25,8 @@ class Trace:
     #: (variable, index) -> values at instants 0..K (bool, int, Fraction, or enum member name)
     values: dict[Key, list[Any]]
     table: SymbolTable
+    #: on a lasso (infinite semantics): the state the last one is followed by; else None
+    loop: int | None = None
 
     @classmethod
     def from_model(cls, table: SymbolTable, bound: int,

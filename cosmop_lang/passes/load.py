@@ -20,16 +20,18 @@ from ..scene.model import Scene
 from ..source import Source, Span
 from .expand import Expander
 from .primitives import declare_actions, expand_primitives
+from .semantics import check_infinite, resolve_semantics
 
 MAX_BOUND = 100_000
 
 
 @deep
 def load_program(source: Source | str | Path, scene: Scene | dict[str, Scene] | None = None,
-                 consts: dict[str, Any] | None = None) -> Program:
+                 consts: dict[str, Any] | None = None, semantics: str | None = None) -> Program:
     """Parse, check and expand a program (from a `Source`, a path, or `.cltl` text).
 
-    `consts` overrides declared constants by name (e.g. `{"clearance": 50}`)."""
+    `consts` overrides declared constants by name (e.g. `{"clearance": 50}`); `semantics`
+    (`finite` | `infinite`) overrides the program's `semantics` statement."""
     if isinstance(source, Path):
         source = Source.from_file(source)
     elif isinstance(source, str):
@@ -64,9 +66,12 @@ def load_program(source: Source | str | Path, scene: Scene | dict[str, Scene] | 
                              expander.formula(decl.formula, {}, f"in property `{decl.name}`"),
                              "initial")
                   for decl in table.properties]
+    kind = resolve_semantics(table.semantics, semantics)
+    if kind == "infinite":
+        check_infinite(constraints + properties, modules)
     return Program(source, table, constraints, default_bound, expander.types,
                    dict(expander.overrides), constants, expander.quantified, modules,
-                   properties)
+                   properties, semantics=kind)
 
 
 def check_bound(value: Any, span: Span | None = None) -> int:

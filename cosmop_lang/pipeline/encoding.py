@@ -19,6 +19,7 @@ from ..ir.nodes import walk_postorder
 from ..ir.types import REAL
 from ..model.trace import Trace
 from ..smt.terms import SmtPrinter, Term, TermBuilder
+from ..temporal.lasso import LassoLowering, loop_index
 from ..temporal.lower import Lowering, symbol_name
 
 #: default limit on the number of distinct SMT terms an encoding may build
@@ -50,6 +51,19 @@ def _has_real_terms(program: Program) -> bool:
     return False
 
 
+def make_lowering(program: Program, K: int, builder: TermBuilder | None = None,
+                  max_terms: int | None = None) -> Lowering:
+    """The lowering of bound K: over traces 0..K, or over lassos under infinite semantics."""
+    kind = LassoLowering if program.infinite else Lowering
+    return kind(program.table, program.types, K, builder, max_terms)
+
+
+def step_count(lowering: Lowering) -> int:
+    """How many steps the constraints on steps cover: K on a trace, K+1 on a lasso (the last
+    one from state K back to state l)."""
+    return lowering.K + 1 if isinstance(lowering, LassoLowering) else lowering.K
+
+
 def lower_constraints(constraints: Iterable[Constraint], lowering: Lowering, *,
                       combine_steps: bool = False) -> list[tuple[Constraint, Term]]:
     """Each constraint as one Boolean term: at instant 0, or conjoined over steps 0..K-1.
@@ -62,6 +76,8 @@ def lower_constraints(constraints: Iterable[Constraint], lowering: Lowering, *,
     templates = templates_of(b)
     out = []
     local: list[Constraint] = []
+    lasso = isinstance(lowering, LassoLowering)
+    steps_n = step_count(lowering)
     for c in constraints:
         if c.instants == "initial":
             out.append((c, lowering.at(c.formula)[0]))
@@ -70,14 +86,27 @@ def lower_constraints(constraints: Iterable[Constraint], lowering: Lowering, *,
                 local.append(c)
                 continue
             steps = [templates.apply(lowering, c.formula, k) for k in range(lowering.K)]
+            if lasso:
+                steps.append(_closing_step(lowering, templates, [c.formula]))
             out.append((c, b.and_(steps)))
         else:
-            out.append((c, b.and_(lowering.at(c.formula)[: lowering.K])))
+            out.append((c, b.and_(lowering.at(c.formula)[:steps_n])))
     if local:
         formulas = [c.formula for c in local]
         steps = [templates.apply_all(lowering, formulas, k) for k in range(lowering.K)]
+        if lasso:
+            steps.append(_closing_step(lowering, templates, formulas))
         out.append((Constraint("the step constraints", None, b.true, "steps"), b.and_(steps)))
     return out
+
+
+def _closing_step(lowering: Lowering, templates: Any, formulas: list[Any]) -> Term:
+    """The step from state K back to state l of a lasso: for each j, "if the loop goes back
+    to j, the step template holds from state K to state j"."""
+    assert isinstance(lowering, LassoLowering)
+    b, K = lowering.b, lowering.K
+    return b.and_([b.implies(lowering.loop[j], templates.apply_all_to(lowering, formulas, K, j))
+                   for j in range(K + 1)])
 
 
 @dataclass
@@ -117,16 +146,20 @@ class Encoding:
     # ---- symbols ----
     def lowering(self, K: int) -> Lowering:
         """A lowering of bound K that shares this encoding's terms."""
-        return Lowering(self.program.table, self.program.types, K, self.builder, self.max_terms)
+        return make_lowering(self.program, K, self.builder, self.max_terms)
 
     def declarations(self, K: int) -> list[tuple[str, str]]:
         """Every state variable at every instant 0..K, in a stable order."""
-        return Lowering(self.program.table, self.program.types, K, self.builder).declarations()
+        return make_lowering(self.program, K, self.builder).declarations()
 
     def decode(self, K: int, model: dict[str, Any]) -> Trace:
-        """The trace of a model of bound K (values keyed by solver symbol)."""
-        return Trace.from_model(self.program.table, K,
-                                lambda var, index, k: model[symbol_name(var, index, k)])
+        """The trace of a model of bound K (values keyed by solver symbol), with its loop index
+        under infinite semantics."""
+        trace = Trace.from_model(self.program.table, K,
+                                 lambda var, index, k: model[symbol_name(var, index, k)])
+        if self.program.infinite:
+            trace.loop = loop_index(K, lambda name: _true(model.get(name)))
+        return trace
 
     # ---- one fixed bound ----
     def problem(self, K: int, *, named: bool = False, invariants: bool = True
@@ -136,7 +169,7 @@ class Encoding:
         pieces it needs."""
         start = time.perf_counter()
         builder, printer = TermBuilder(), SmtPrinter()  # a problem of its own, text and all
-        lowering = Lowering(self.program.table, self.program.types, K, builder, self.max_terms)
+        lowering = make_lowering(self.program, K, builder, self.max_terms)
         roots = lower_constraints(self.constraints, lowering, combine_steps=not named)
         selectors: list[str] = []
         asserted: list[Term] = []
@@ -215,3 +248,8 @@ class Encoding:
                                   for k in range(self._invariants_sent, len(texts)))
         self._invariants_sent = max(self._invariants_sent, len(texts))
         return defs, [f"_inv{k}" for k in range(len(texts))]
+
+
+def _true(value: Any) -> bool:
+    """A solver's Boolean value (a bool, or the text `true`)."""
+    return value is True or (isinstance(value, str) and value.strip() == "true")

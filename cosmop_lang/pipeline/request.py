@@ -125,6 +125,11 @@ class SolveResult:
         return None if self.states is None else self.states.rows()
 
     @property
+    def loop(self) -> int | None:
+        """On a lasso (infinite semantics): the state the last one is followed by."""
+        return None if self.states is None else self.states.loop
+
+    @property
     def answered_by(self) -> str:
         """`yices`, or `yices, answered by z3` after a rescue or a portfolio."""
         return f"{self.backend}, answered by {self.winner}" if self.winner else self.backend
@@ -142,6 +147,8 @@ class SolveResult:
         if self.verified is not None:
             data["verified"] = self.verified
         if self.states is not None:
+            if self.states.loop is not None:
+                data["loop"] = self.states.loop
             data["trace"] = self.states.to_json()
         if self.plan is not None:
             data["plan"] = self.plan

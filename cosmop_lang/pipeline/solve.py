@@ -44,6 +44,11 @@ def solve(program: Program, request: SolveRequest | None = None) -> SolveResult:
     from .verify import verify_result
 
     verify_result(program, request, result)
+    if not program.infinite:  # the finite-trace trap: G F φ, F G φ (also in JSON, for the API)
+        from ..passes.semantics import finite_trap_warnings
+
+        result.warnings.extend(f"{span.location()}: {message}" if span is not None else message
+                               for span, message in finite_trap_warnings(program.constraints))
     return result
 
 

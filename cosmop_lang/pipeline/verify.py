@@ -42,7 +42,8 @@ def verify_result(program: Program, request: SolveRequest, result: SolveResult) 
     prog = read_program(program.modules, program.scene, program.overrides)
     verified: dict[str, str] = {"sat": "certified"}
     if result.states is not None:
-        check_plan(derive_plan(prog, result.states.values, result.states.bound), result.plan)
+        check_plan(derive_plan(prog, result.states.values, result.states.bound,
+                               result.states.loop), result.plan)
     if result.search is not None:
         bounds = [r for r in result.search if r["status"] == "unsat"]
     elif result.status == "unsat":
@@ -52,13 +53,20 @@ def verify_result(program: Program, request: SolveRequest, result: SolveResult) 
     statuses = []
     for entry in bounds:
         K = entry["bound"]
-        if mode in ("none", "sat") or (mode == "auto" and encoding_size(prog, K) > AUTO_LIMIT):
+        # (a lasso answer is re-decided once per loop index: K+1 problems)
+        size = encoding_size(prog, K) * (K + 1 if program.infinite else 1)
+        if mode in ("none", "sat") or (mode == "auto" and size > AUTO_LIMIT):
             status = "skipped"
         else:
             answered = entry.get("winner") or result.backend
             check_without_invariants(program, K, result.backend, timeout, request.max_terms)
+            turns = None
+            if program.infinite:  # every loop index, the past written out as the certifier does
+                from ..certify.lasso import past_turns
+
+                turns = past_turns([c.formula for c in program.constraints])
             status = check_unsat(program.modules, program.scene, program.overrides, K,
-                                 [answered], timeout, answered_by=answered)
+                                 [answered], timeout, answered_by=answered, turns=turns)
         if result.search is not None:
             entry["verified"] = status
         statuses.append(status)

@@ -43,12 +43,15 @@ def plot_scene(scene: Scene, out_path: str | Path) -> Path:
     return _save(fig, out)
 
 
-def plot_plan(scene: Scene, plan: Sequence[Mapping[str, Any]], out_path: str | Path) -> Path:
+def plot_plan(scene: Scene, plan: Sequence[Mapping[str, Any]], out_path: str | Path,
+              loop: int | None = None) -> Path:
     """Draw a plan over its scene: the path, each step's primitive and number, objects' goals.
 
     `plan[k-1]` is step k: `{"step": k, "primitive": "GoTo", "args": [...], "pose": [x, y, h],
     "objects": {"b1": {"x": .., "y": .., "carried": false}}}`, the action that leads from pose
-    k (the scene's start for k = 1) to the pose it gives.
+    k (the scene's start for k = 1) to the pose it gives. With `loop` (a lasso's plan, whose
+    last step goes back to state `loop`), steps loop+1.. are the loop, drawn in its own colour
+    (`gid="loop"`) and named in the legend.
     """
     from ..model.plan import check_plan_steps
 
@@ -59,6 +62,11 @@ def plot_plan(scene: Scene, plan: Sequence[Mapping[str, Any]], out_path: str | P
     ax.plot(
         [p[0] for p in poses], [p[1] for p in poses], "-", color="0.45", lw=1, zorder=3, gid="path"
     )
+    if loop is not None and 0 <= loop < len(poses):
+        cycle = poses[loop:]
+        ax.plot([p[0] for p in cycle], [p[1] for p in cycle], "-", color="tab:green", lw=2.2,
+                alpha=0.8, zorder=4, gid="loop", label=f"loop (steps {loop + 1}..{len(steps)}, "
+                "forever)")
     _draw_headings(ax, poses[1:], _arrow_length(scene), "0.3", gid="headings")
     styles = _primitive_styles([s["primitive"] for s in steps])
     for name, (marker, colour) in styles.items():

@@ -17,8 +17,12 @@ def trace_table(trace: Trace) -> str:
     for k in range(trace.bound + 1):
         rows.append([str(k)] + [text_value(trace.values[key][k]) for _, key in columns])
     widths = [max(len(r[i]) for r in rows) for i in range(len(rows[0]))]
-    return "\n".join("  ".join(cell.rjust(w) for cell, w in zip(r, widths)).rstrip()
-                     for r in rows)
+    lines = ["  ".join(cell.rjust(w) for cell, w in zip(r, widths)).rstrip() for r in rows]
+    if trace.loop is not None:  # a lasso: mark where the loop starts and where it closes
+        K, loop = trace.bound, trace.loop
+        lines[1 + loop] += "  <- loop"
+        lines[1 + K] += f"  -> back to {loop}" if K != loop else " (and again, forever)"
+    return "\n".join(lines)
 
 
 def result_text(result: SolveResult) -> str:
@@ -29,10 +33,16 @@ def result_text(result: SolveResult) -> str:
         lines.append(f"bound search: {tried}")
     if result.status == "sat":
         lines.append(f"sat within bound {result.bound} ({result.answered_by})")
+        if result.loop is not None:
+            lines.append(f"a lasso: states 0..{result.bound}, then {result.loop}..{result.bound} "
+                         "again forever")
         if result.plan is not None:
             from ..model.plan import plan_text
 
             lines.append(plan_text(result.plan, result.states))
+            if result.loop is not None:
+                lines.append(f"step {result.bound + 1} goes back to state {result.loop}: steps "
+                             f"{result.loop + 1}..{result.bound + 1} are the loop")
         else:
             assert result.states is not None
             lines.append(trace_table(result.states))

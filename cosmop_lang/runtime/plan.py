@@ -10,6 +10,7 @@ field (or the wall).
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import re
 from collections.abc import Mapping, Sequence
@@ -66,6 +67,27 @@ class Plan:
     initial_pose: tuple[float, float, float]
     initial_objects: Mapping[str, ObjectState]
     steps: tuple[PlanStep, ...]
+    #: a lasso's plan (infinite semantics): its last step goes back to state `loop`, and steps
+    #: loop+1..bound+1 repeat forever; None for a plan of a finite trace
+    loop: int | None = None
+
+
+def unrolled_steps(steps: Sequence[Any], loop: int | None, loops: int) -> list[Any]:
+    """The steps a run executes: a lasso's prefix (steps 1..loop), then its loop (steps
+    loop+1..) `loops` times, numbered on from 1; a plan without a loop as it is. Steps are
+    `PlanStep`s or plan-entry dicts."""
+    if loop is None:
+        return list(steps)
+    out: list[Any] = list(steps[:loop])
+    for _ in range(loops):
+        out.extend(steps[loop:])
+    renumbered = []
+    for i, s in enumerate(out, 1):
+        if isinstance(s, dict):
+            renumbered.append({**s, "step": i})
+        else:
+            renumbered.append(dataclasses.replace(s, step=i))
+    return renumbered
 
 
 def load_plan(path: str | Path, scene: Scene) -> Plan:
@@ -80,6 +102,18 @@ def parse_plan(data: Any, scene: Scene, *, path: str | None = None) -> Plan:
     pose = _pose(initial["pose"], "initial: field 'pose'", path)
     objects = _objects(initial["objects"], scene, "initial: field 'objects'", path)
     steps = validate_steps(data["plan"], scene, pose, objects, path=path)
+    loop = data.get("loop")
+    if loop is not None and steps:
+        # a lasso: the last step ends in the pose the loop starts from
+        end = steps[-1].pose
+        start = pose if loop == 0 else steps[loop - 1].pose
+        turn = abs((end[2] - start[2] + 180) % 360 - 180)
+        if (abs(end[0] - start[0]) > PLAN_TOLERANCE or abs(end[1] - start[1]) > PLAN_TOLERANCE
+                or turn > PLAN_TOLERANCE):
+            raise PlanError(
+                f"step {steps[-1].step} ({steps[-1].primitive}): the last step of a lasso ends "
+                f"at ({end[0]:g}, {end[1]:g}, {end[2]:g}), not in state {loop}'s pose ({start[0]:g}, "
+                f"{start[1]:g}, {start[2]:g}) where its loop starts", path=path)
     return Plan(
         spec=data.get("spec", ""),
         scene=data.get("scene", ""),
@@ -87,6 +121,7 @@ def parse_plan(data: Any, scene: Scene, *, path: str | None = None) -> Plan:
         initial_pose=pose,
         initial_objects=objects,
         steps=steps,
+        loop=data.get("loop"),
     )
 
 

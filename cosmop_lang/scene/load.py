@@ -26,7 +26,7 @@ from .model import Agent, Door, MovingObstacle, Object, Obstacle, Robot, Scene, 
 _KEYWORDS = (
     "X wX Y Z F G O H U W R M S T not and or implies iff eventually always once historically "
     "until since release true false last next prev wnext wprev min max abs ite forall exists "
-    "in var const set enum def spec bound bool int real import scene primitive frame init"
+    "in var const set enum def spec bound bool int real import scene primitive frame init semantics finite infinite"
 )
 #: Keywords of the specification language: never valid as names of scene entities.
 RESERVED: frozenset[str] = frozenset(_KEYWORDS.split())

@@ -199,6 +199,10 @@ class AstBuilder(Transformer):
     def bound_decl(self, ch: list[Any]) -> P.BoundDecl:
         return P.BoundDecl(self.span(ch[0].start_pos, _end(ch[1])), self.node(ch[1]))
 
+    def semantics_decl(self, ch: list[Any]) -> P.SemanticsDecl:
+        kind = ch[1].children[0]
+        return P.SemanticsDecl(self.span(ch[0].start_pos, kind.end_pos), str(kind))
+
     def def_decl(self, ch: list[Any]) -> P.DefDecl:
         _, name, params, _, body = ch
         names = None if params is None else tuple(p.attr for p in params)

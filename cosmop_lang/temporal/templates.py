@@ -92,6 +92,19 @@ class Templates:
         holds them all (a transition relation: one call per step instead of one per formula)."""
         return self._call(self._template(lowering, formulas), k)
 
+    def apply_all_to(self, lowering: Lowering, formulas: list[Node], k: int, successor: int
+                     ) -> Term:
+        """The conjunction at step k with state `successor` as the next state (the step of a
+        lasso from state K back to its loop state)."""
+        name, params, constant = self._template(lowering, formulas)
+        if constant is not None:
+            return constant
+        from .lower import symbol_name
+
+        args = tuple(symbol_name(var, index, k if offset == 0 else successor)
+                     for var, index, offset in params)
+        return self.builder.call(name, args)
+
     def _apply(self, lowering: Lowering, formula: Node, k: int) -> Term:
         return self._call(self._template(lowering, [formula]), k)
 
