@@ -9,7 +9,8 @@ the encoding or the certifiers.
 
 Formulas are tuples: ("p",), ("c1",) (c == 1), ("nc",) (next(c) == c), ("pc",) (prev(c) ==
 1), ("wc",) (wprev(c) == 0), ("npc",) (next(prev(c)) == c), ("true",), (op, a) for ! X wX Y Z
-F G O H, (op, a, b) for & | -> U W R M S T.
+F G O H, (op, a, b) for & | -> U W R M S T; an interval operator's op carries its window,
+"F[1,2]" or "S[0,3]", each read from its definition (a past window clipped at 0).
 """
 
 from __future__ import annotations
@@ -25,14 +26,33 @@ ATOMS = ("p", "c1", "nc", "pc", "wc", "npc")
 _ATOM_TEXT = {"p": "p", "c1": "c == 1", "nc": "next(c) == c", "pc": "prev(c) == 1",
               "wc": "wprev(c) == 0", "npc": "next(prev(c)) == c", "true": "true"}
 PAST = {"Y", "Z", "O", "H", "S", "T"}
+WINDOW_UNARY = ("F", "G", "O", "H")
+WINDOW_BINARY = ("U", "R", "S", "T")
+
+
+def window(op: str) -> tuple[str, int, int] | None:
+    """("F", a, b) of "F[a,b]"; None for other operators."""
+    if "[" not in op:
+        return None
+    name, rest = op.split("[")
+    a, b = rest.rstrip("]").split(",")
+    return name, int(a), int(b)
+
+
+def random_window(rng: random.Random, binary: bool) -> str:
+    a = rng.randrange(3)
+    return f"{rng.choice(WINDOW_BINARY if binary else WINDOW_UNARY)}[{a},{a + rng.randrange(3)}]"
 
 
 def random_formula(rng: random.Random, depth: int) -> tuple:
     if depth == 0 or rng.random() < 0.2:
         return (rng.choice(ATOMS),)
+    windows = rng.random() < 0.25
     if rng.random() < 0.5:
-        return (rng.choice(UNARY), random_formula(rng, depth - 1))
-    return (rng.choice(BINARY), random_formula(rng, depth - 1), random_formula(rng, depth - 1))
+        op = random_window(rng, False) if windows else rng.choice(UNARY)
+        return (op, random_formula(rng, depth - 1))
+    op = random_window(rng, True) if windows else rng.choice(BINARY)
+    return (op, random_formula(rng, depth - 1), random_formula(rng, depth - 1))
 
 
 def random_past_recurrence(rng: random.Random, depth: int) -> tuple:
@@ -65,7 +85,10 @@ def text(f: tuple) -> str:
 
 
 def past_count(f: tuple) -> int:
+    w = window(f[0])
     own = 1 if f[0] in PAST or f[0] in ("pc", "wc", "npc") else 0
+    if w is not None and w[0] in PAST:
+        own = w[2]
     return own + sum(past_count(a) for a in f[1:])
 
 
@@ -116,6 +139,9 @@ def holds(f: tuple, states: tuple, loop: int) -> bool:
             return v == "weak" or v == 0
         a = g[1]
         cut = max(w, T) + L
+        win = window(op)
+        if win is not None:
+            return in_window(win, g, w)
         if op == "!":
             return not at(a, w)
         if op in ("X", "wX"):
@@ -155,6 +181,22 @@ def holds(f: tuple, states: tuple, loop: int) -> bool:
             return all(at(b, j) or any(at(a, i) for i in range(j + 1, w + 1))
                        for j in range(w + 1))
         raise AssertionError(op)
+
+    def in_window(win: tuple[str, int, int], g: tuple, w: int) -> bool:
+        name, lo, hi = win
+        dual = name in ("G", "R", "H", "T")
+        ops = [(lambda j, x=x: at(x, j) != dual) for x in g[1:]]  # the operands, negated if dual
+        if name in ("F", "G", "U", "R"):
+            js = range(w + lo, w + hi + 1)
+        else:
+            js = range(max(w - hi, 0), w - lo + 1)
+        if name in ("F", "G", "O", "H"):
+            found = any(ops[0](j) for j in js)
+        elif name in ("U", "R"):  # ψ at j, φ at every k with w <= k < j
+            found = any(ops[1](j) and all(ops[0](k) for k in range(w, j)) for j in js)
+        else:  # S T: ψ at j, φ at every k with j < k <= w
+            found = any(ops[1](j) and all(ops[0](k) for k in range(j + 1, w + 1)) for j in js)
+        return found != dual
 
     def until(a: tuple, b: tuple, w: int, cut: int) -> bool:
         return any(at(b, j) and all(at(a, i) for i in range(w, j)) for j in range(w, cut))

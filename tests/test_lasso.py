@@ -222,3 +222,24 @@ def test_pinned_words_agree_with_the_brute_force() -> None:
                     if (r.status == "sat") != want:
                         wrong.append((text(g), states))
     assert wrong == []
+
+
+# ---- windows on a lasso ----
+def test_a_past_window_longer_than_the_loop_needs_its_unrolling() -> None:
+    # K = 0: the word is s0 s0 s0 ...; O[3,3] p holds from position 3 on exactly when p does
+    assert answer("spec F G (O[3,3] p)", 0) == ("sat", 0)
+    assert answer("spec F G (O[3,3] p) & !p", 0)[0] == "unsat"
+
+
+def test_a_past_window_is_yy_and_clipped_at_0() -> None:
+    for K in range(3):
+        assert answer("spec F !(O[2,2] p <-> Y Y p)", K)[0] == "unsat"
+        assert answer("spec F !(H[1,2] p <-> (Z p & Z Z p))", K)[0] == "unsat"
+
+
+def test_a_future_window_reads_past_k_in_the_loop() -> None:
+    assert answer("spec p & G(p <-> X !p) & G(F[2,2] p <-> p)", 1)[0] == "sat"
+    assert answer("spec p & G(p <-> X !p) & F(F[1,1] p <-> p)", 1)[0] == "unsat"
+    # q within 1..3 positions, p until then: p always, q at least every third position
+    assert answer("spec G(p U[1,3] q) & G F !q", 2)[0] == "sat"
+    assert answer("spec G(p U[1,3] q) & F !p", 2)[0] == "unsat"

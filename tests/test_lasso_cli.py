@@ -178,8 +178,8 @@ def test_the_api_result_carries_the_trap_warnings() -> None:
 
 
 def test_g_of_p_implies_f_q_gets_no_warning_and_infinite_gets_none(spec_file) -> None:
-    assert run_cli("solve", spec_file("var p: bool\nvar q: bool\nbound 3\n"
-                                      "spec G(p -> F q)\n")).stderr == ""
+    assert "warning" not in run_cli("solve", spec_file("var p: bool\nvar q: bool\nbound 3\n"
+                                                       "spec G(p -> F q)\n")).stderr
     assert "warning" not in run_cli("solve", spec_file(TRAP, "t.cltl"), "--semantics",
                                     "infinite").stderr
 

@@ -177,9 +177,18 @@ class Evaluator:
 
     # ---- interval operators: each from its definition (docs/language.md, "Time windows") ----
     def _future_window(self, k: int, n: Node) -> range:
-        """The instants j in [k+a, k+b] that the trace has (j <= K)."""
+        """The instants j in [k+a, k+b] that the trace has (j <= K; on a lasso every j, read
+        through `_word`)."""
         a, b = n.attr
+        if self.loop is not None:
+            return range(k + a, k + b + 1)
         return range(k + a, min(k + b, self.K) + 1)
+
+    def _word(self, j: int) -> int:
+        """The instant of the trace word position j is (past K on a lasso: in its loop)."""
+        if self.loop is None or j <= self.K:
+            return j
+        return self.loop + (j - self.loop) % (self.K - self.loop + 1)
 
     def _past_window(self, k: int, n: Node) -> range:
         """The instants j in [k-b, k-a] that the trace has (j >= 0)."""
@@ -188,7 +197,8 @@ class Evaluator:
 
     def _until_in(self, phi: list[bool], psi: list[bool], k: int, n: Node) -> bool:
         """Some j in the window with ψ at j and φ at every i with k <= i < j."""
-        return any(psi[j] and all(phi[i] for i in range(k, j))
+        w = self._word
+        return any(psi[w(j)] and all(phi[w(i)] for i in range(k, j))
                    for j in self._future_window(k, n))
 
     def _since_in(self, phi: list[bool], psi: list[bool], k: int, n: Node) -> bool:
@@ -197,12 +207,13 @@ class Evaluator:
                    for j in self._past_window(k, n))
 
     def f_Fw(self, n: Node) -> list[bool]:
-        a = self._kid(n)
-        return [any(a[j] for j in self._future_window(k, n)) for k in self._instants()]
+        a, w = self._kid(n), self._word
+        return [any(a[w(j)] for j in self._future_window(k, n)) for k in self._instants()]
 
     def f_Gw(self, n: Node) -> list[bool]:  # G[a,b] φ = !F[a,b] !φ
-        a = self._kid(n)
-        return [not any(not a[j] for j in self._future_window(k, n)) for k in self._instants()]
+        a, w = self._kid(n), self._word
+        return [not any(not a[w(j)] for j in self._future_window(k, n))
+                for k in self._instants()]
 
     def f_Ow(self, n: Node) -> list[bool]:
         a = self._kid(n)

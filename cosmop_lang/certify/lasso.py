@@ -17,11 +17,11 @@ from typing import Any
 from ..ir.nodes import Node, walk_postorder
 
 #: how many turns of the loop each operator looks back beyond its operands: 1 for a plain past
-#: operator or a backward shift; a past window [a, b] (the interval operators) adds b, since a
-#: loop may have length 1: give its operator an entry here that reads b from the node
+#: operator or a backward shift; a past window [a, b] adds b, since a loop may have length 1
 TURNS_STEP: dict[str, Callable[[Node], int]] = {
     **{op: (lambda n: 1) for op in ("Y", "Z", "O", "H", "S", "T")},
     "shift": lambda n: 1 if n.attr in ("prev", "wprev") else 0,
+    **{op: (lambda n: int(n.attr[1])) for op in ("O[]", "H[]", "S[]", "T[]")},
 }
 
 

@@ -447,9 +447,12 @@ class Interpreter:
         if op in ("G", "H", "R", "T"):  # the duals: G[a,b] φ = !F[a,b] !φ, φ R ψ = !(!φ U !ψ)
             rows = [self._neg(r) for r in rows]
         out = []
+        loop = self.loop
+        if loop is not None:  # a lasso: a future window reads past K in the loop
+            rows = [r + r[loop:] * (b // (K - loop + 1) + 1) for r in rows]
         for k in self._instants():
             if op in ("F", "G", "U", "R"):
-                window = range(k + a, min(k + b, K) + 1)
+                window = range(k + a, (k + b if loop is not None else min(k + b, K)) + 1)
             else:
                 window = range(max(k - b, 0), k - a + 1)
             if op in ("F", "G", "O", "H"):

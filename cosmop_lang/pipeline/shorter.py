@@ -29,8 +29,8 @@ def shorter_bound(program: Program, trace: Trace) -> int | None:
     """A bound below `trace.bound` at which a cut of `trace` is a trace of the program (the
     smallest found), or None if no cut tried is one."""
     keys = [k for k in trace.values if k[0] != ACTION]
-    if not keys or trace.bound < 1:
-        return None
+    if not keys or trace.bound < 1 or trace.loop is not None:
+        return None  # (a lasso's cut would move its loop: not tried)
     states = [tuple(trace.values[k][i] for k in keys) for i in range(trace.bound + 1)]
     detours = _detours(states)
     if not detours:

@@ -26,7 +26,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from ..errors import InternalError, ResourceError, TypeError_
-from ..ir.nodes import Node, walk_postorder
+from ..ir.nodes import INTERVAL_PAST, INTERVAL_TEMPORAL, Node, walk_postorder
 from ..smt.terms import Lin, Term, lin_add, lin_const, lin_scale
 from .lower import STRONG, WEAK, Ite, Lowering, Strength, _status
 
@@ -40,10 +40,15 @@ _LEAST = frozenset({"F", "U", "M"})  # least fixpoints (the others are greatest)
 
 
 def past_depth_step(n: Node) -> int:
-    """How many loop copies `n` needs beyond those of its operands (the hook for new past
-    operators: add them to `PAST_DEPTH_STEP`, or extend this function for windows)."""
+    """How many loop copies `n` needs beyond those of its operands: 1 for a plain past
+    operator or a backward shift (`PAST_DEPTH_STEP`), b for a past window [a, b]
+    (`temporal.windows.past_depth`)."""
     if n.op == "shift":
         return _SHIFT_DEPTH.get(n.attr, 0)
+    if n.op in INTERVAL_PAST:
+        from .windows import past_depth as window_depth
+
+        return window_depth(n)
     return PAST_DEPTH_STEP.get(n.op, 0)
 
 
@@ -236,6 +241,63 @@ class LassoLowering(Lowering):
             out.append([self.pred_bool(a, prev_a, i, start) for i in range(self.K + 1)])
         return out
 
+    # ---- windows: F[a,b] G[a,b] U[a,b] R[a,b] O[a,b] H[a,b] S[a,b] T[a,b] ----
+    def shifted_forward(self, copies: list[list[Term]], D: int) -> list[list[Term]]:
+        """X of a formula given by its copies (D+1 of them): the next position, after K the
+        loop's state in the next copy."""
+        last = len(copies) - 1
+        return [copies[min(d, last)][1:] + [self.select_bool(copies[min(d + 1, last)])]
+                for d in range(D + 1)]
+
+    def shifted_back(self, copies: list[list[Term]], start: Term) -> list[list[Term]]:
+        """Y (start false) or Z (start true) of a formula given by its copies: one copy more."""
+        out = []
+        for d in range(len(copies) + 1):
+            a = copies[min(d, len(copies) - 1)]
+            prev = copies[min(d - 1, len(copies) - 1)] if d > 0 else None
+            out.append([self.pred_bool(a, prev, i, start) for i in range(self.K + 1)])
+        return out
+
+    def _l_window(self, n: Node, D: int) -> list[list[Term]]:
+        """An interval operator on a lasso, from its definition (docs/language.md, "Time
+        windows") over the positions of the infinite word: the operands shifted m = 0..b
+        positions (X^m, or Y^m for a past window, false outside the word), combined at each
+        copy. G, R, H and T are the duals of F, U, O and S (a window never leaves an infinite
+        word forward; a past one is clipped at 0 by the false positions). Cost: b shifted rows
+        per operand, (b + 1) copies each for a past window."""
+        b_, op = self.b, n.op[:-2]
+        lo, hi = n.attr
+        dual = op in ("G", "R", "H", "T")
+        kids = [self._copies[id(a)] for a in n.args]
+        if dual:
+            kids = [[[b_.not_(x) for x in row] for row in cp] for cp in kids]
+        chains: list[list[list[list[Term]]]] = []  # per operand: shift m -> copies
+        for cp in kids:
+            chain = [cp]
+            for _ in range(hi):
+                chain.append(self.shifted_back(chain[-1], b_.false) if op in ("O", "H", "S", "T")
+                             else self.shifted_forward(chain[-1], D))
+            chains.append(chain)
+
+        def at(operand: int, m: int, d: int) -> list[Term]:
+            cp = chains[operand][m]
+            return cp[min(d, len(cp) - 1)]
+
+        out = []
+        for d in range(D + 1):
+            row = []
+            for i in range(self.K + 1):
+                if op in ("F", "G", "O", "H"):
+                    v = b_.or_([at(0, m, d)[i] for m in range(lo, hi + 1)])
+                else:  # U R S T: a stretch of lo positions of φ, then the chain over the window
+                    acc = at(1, hi, d)[i]
+                    for m in range(hi - 1, lo - 1, -1):
+                        acc = b_.or2(at(1, m, d)[i], b_.and2(at(0, m, d)[i], acc))
+                    v = b_.and_([at(0, m, d)[i] for m in range(lo)] + [acc])
+                row.append(b_.not_(v) if dual else v)
+            out.append(row)
+        return out
+
     def _l_past(self, n: Node, D: int) -> list[list[Term]]:
         """O H S T, copy by copy from 0 up, each from position 0 up."""
         b, K, op = self.b, self.K, n.op
@@ -401,6 +463,7 @@ _LASSO_RULES: dict[str, Callable[[LassoLowering, Node, int], list[list[Any]]]] =
     **{op: LassoLowering._l_past for op in ("O", "H", "S", "T")},
     **{op: LassoLowering._l_future for op in _FUTURE},
     "shift": LassoLowering._l_shift,
+    **{op: LassoLowering._l_window for op in INTERVAL_TEMPORAL},
 }
 
 
