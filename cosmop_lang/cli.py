@@ -241,6 +241,7 @@ def verify(
     verify_timeout: float = typer.Option(60.0, "--verify-timeout",
                                          help="seconds per check of an unsat answer"),
     max_memory: int | None = MaxMemoryOpt,
+    semantics: str | None = SemanticsOpt,
 ) -> None:
     """Check each `property NAME := φ` on every trace of the model (specs, init, primitives):
     it holds at bound K when no trace with exactly K+1 instants violates it; with --bound auto
@@ -260,7 +261,7 @@ def verify(
             raise UsageError("--max-bound applies to --bound auto only")
         request = _request(None if k == "auto" else bound, None, None, backend, timeout,
                            max_terms, False, verify_mode, verify_timeout)
-        loaded = _load(spec, scene, const)
+        loaded = _load(spec, scene, const, semantics)
         result = _verify_loaded(loaded, verify_request(request, max_bound if k == "auto"
                                                        else None))
         warning = _vacuity_warning(result, str(spec))

@@ -73,7 +73,8 @@ def _load(spec: Path, scene: Path | None, consts: list[str] | None = None,
     if not loaded.program.infinite:
         from .passes.semantics import finite_trap_warnings
 
-        for span, message in finite_trap_warnings(loaded.program.constraints):
+        program = loaded.program
+        for span, message in finite_trap_warnings(program.constraints + program.properties):
             where = f"{span.location()}: " if span is not None else ""
             snippet = f"\n{span.snippet()}" if span is not None else ""
             _err(f"{where}warning: {message}{snippet}")

@@ -231,3 +231,28 @@ def test_a_plan_file_with_a_bad_loop_is_refused(patrol: Path, tmp_path: Path) ->
                      bad, "-o", tmp_path / "x.svg")
     assert result.exit_code == 2
     assert f"'loop' must be an integer from 0 to the bound {document['bound']}" in result.stderr
+
+
+# ---- cosmopc verify on lassos ----
+PROPERTIES = """\
+var p: bool
+semantics infinite
+bound 2
+spec G(p <-> X !p)
+property recurs := G F p
+property never := G !p
+"""
+
+
+def test_verify_checks_properties_on_every_lasso(spec_file) -> None:
+    result = run_cli("verify", spec_file(PROPERTIES, "v.cltl"), "--format", "json")
+    assert result.exit_code == 1
+    data = json.loads(result.stdout)
+    assert [(p["name"], p["status"]) for p in data["properties"]] == [
+        ("recurs", "holds"), ("never", "violated")]
+    cex = data["properties"][1]["counterexample"]
+    ps = [s["p"] for s in cex["trace"]]
+    assert cex["bound"] == 2 and 0 <= cex["loop"] <= 2 and any(ps[cex["loop"]:])
+    finite = run_cli("verify", spec_file(PROPERTIES, "v.cltl"), "--semantics", "finite")
+    assert "property recurs: violated at bound 2" in finite.stdout
+    assert "`G F φ` under finite semantics" in finite.stderr

@@ -71,6 +71,8 @@ class PropertyVerdict:
         if cex is not None:
             assert cex.states is not None
             found: dict[str, Any] = {"bound": cex.bound, "trace": cex.states.to_json()}
+            if cex.states.loop is not None:  # a lasso (infinite semantics)
+                found["loop"] = cex.states.loop
             if cex.plan is not None:
                 found["plan"] = cex.plan
             data["counterexample"] = found
