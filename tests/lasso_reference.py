@@ -61,8 +61,11 @@ def random_past_recurrence(rng: random.Random, depth: int) -> tuple:
     def past(d: int) -> tuple:
         if d == 0 or rng.random() < 0.15:
             return (rng.choice(("p", "c1", "pc", "wc")),)
-        op = rng.choice(("Y", "Z", "O", "H", "S", "T", "!", "&"))
-        if op in ("S", "T", "&"):
+        op = rng.choice(("Y", "Z", "O", "H", "S", "T", "!", "&", "O[]", "H[]", "S[]", "T[]"))
+        if op.endswith("[]"):  # a past window, up to 3 back: longer than short loops
+            a = rng.randrange(3)
+            op = f"{op[0]}[{a},{a + rng.randrange(2)}]"
+        if op[0] in ("S", "T", "&"):
             return (op, past(d - 1), past(d - 1))
         return (op, past(d - 1))
 
