@@ -1,6 +1,8 @@
 """The cost of infinite semantics on the rooms benchmark: whole-process wall time of
 `cosmopc solve` on the rooms task as written (`spec last(goal)`, finite semantics) and with
-`semantics infinite` and `spec F G goal`, at the same bound, one run each, as a ratio.
+`semantics infinite` and `spec F G goal`, at the same bound, one run each, as a ratio. Both run with `--format json`: the text output's
+note on a shorter trace inside the one found (`pipeline.shorter`) is tried on finite traces
+only, and would add its evaluations to one side.
 
     nice -n 10 python benchmarks/lasso_cost.py --rooms 81 --size 32 [--bound K] [--backend B]
 
@@ -10,6 +12,7 @@ The bound defaults to the task's (Table V: K = 6n - 4). Each run is bounded by -
 from __future__ import annotations
 
 import argparse
+import json
 import os
 import re
 import subprocess
@@ -23,7 +26,13 @@ def timed(cmd: list[str], timeout: float) -> tuple[float, int, str]:
     start = time.perf_counter()
     try:
         done = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout, check=False)
-        code, out = done.returncode, done.stdout.splitlines()[0] if done.stdout else done.stderr
+        code = done.returncode
+        try:
+            data = json.loads(done.stdout)
+            out = (f"{data['status']} at {data['bound']}, loop {data.get('loop')}, timings "
+                   f"{ {k: round(v, 2) for k, v in data.get('timings', {}).items()} }")
+        except (ValueError, KeyError):
+            out = done.stderr.strip()[:200]
     except subprocess.TimeoutExpired:
         code, out = -1, "timeout"
     return time.perf_counter() - start, code, out
@@ -54,7 +63,8 @@ def main() -> int:
         for name, file in (("finite, last(goal)", "task.cltl"), ("infinite, F G goal",
                                                                   "task_inf.cltl")):
             seconds, code, first = timed(cosmopc + ["solve", str(out / file), "--scene",
-                                                    str(out / "scene.toml"), *extra],
+                                                    str(out / "scene.toml"), "--format",
+                                                    "json", *extra],
                                          args.timeout)
             rows.append(seconds)
             print(f"{name:22s} {seconds:8.2f} s  exit {code}  {first}")
