@@ -187,13 +187,14 @@ def verify(spec: Any = None, *, text: str | None = None, scene: str | Path | Sce
            consts: dict[str, Any] | None = None, bound: int | str | None = None,
            max_bound: int | None = None, backend: str | None = None,
            timeout: float | None = None, max_terms: int = MAX_TERMS, verify: str = "auto",
-           verify_timeout: float | None = 60.0) -> Any:
+           verify_timeout: float | None = 60.0, semantics: str | None = None) -> Any:
     """Check each `property NAME := φ` of a spec on every trace of its model: at `bound`
     (default: the spec's `bound` line), or with `bound="auto"` at every bound 0..`max_bound`.
     Returns a `VerifyResult`: `.status` ("holds", "violated", "unknown"), `.properties` (each
     with `.name`, `.status` and, when violated, a certified `.counterexample`, a
     `SolveResult`), `.vacuous` (the bounds where the model has no trace), `.to_json()`.
-    `verify` as for `solve`: which properties that hold are checked again independently."""
+    `verify` as for `solve`: which properties that hold are checked again independently;
+    `semantics="infinite"` checks them on every lasso (a counterexample has `.loop`)."""
     from .pipeline.properties import verify_properties
 
     if bound == "auto":
@@ -203,7 +204,7 @@ def verify(spec: Any = None, *, text: str | None = None, scene: str | Path | Sce
         bound = None
     elif max_bound is not None:
         raise UsageError("max_bound applies to bound='auto' only")
-    loaded = _loaded(spec, text, scene, consts)
+    loaded = _loaded(spec, text, scene, consts, semantics)
     request = request_for(bound, backend=backend, timeout=timeout, max_terms=max_terms,
                           verify=verify, verify_timeout=verify_timeout)
     return verify_properties(loaded.program, verify_request(request, max_bound))

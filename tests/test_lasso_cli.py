@@ -256,3 +256,11 @@ def test_verify_checks_properties_on_every_lasso(spec_file) -> None:
     finite = run_cli("verify", spec_file(PROPERTIES, "v.cltl"), "--semantics", "finite")
     assert "property recurs: violated at bound 2" in finite.stdout
     assert "`G F φ` under finite semantics" in finite.stderr
+
+
+def test_the_api_verifies_on_lassos() -> None:
+    text = PROPERTIES.replace("semantics infinite\n", "")
+    result = cl.verify(text=text, semantics="infinite")
+    assert [p.status for p in result.properties] == ["holds", "violated"]
+    assert result.properties[1].counterexample.loop is not None
+    assert [p.status for p in cl.verify(text=text).properties] == ["violated", "violated"]
