@@ -501,3 +501,13 @@ def test_a_property_is_in_the_outline_and_its_name_is_found(client: LspClient,
     assert [(s["name"], s["kind"]) for s in symbols] == [
         ("p", 13), ("bound", 16), ("spec 1", 24), ("eventually_p", 7)]
     assert symbols[3]["selectionRange"] == rng(text, "eventually_p")
+
+
+def test_a_semantics_statement_is_in_the_outline(client: LspClient, workspace: Path) -> None:
+    path = workspace / "lasso.cltl"
+    path.write_text("var p: bool\nsemantics infinite\nspec G F p\n", encoding="utf-8")
+    uri = client.open(path)
+    assert client.diagnostics(uri) == []
+    symbols = client.result("textDocument/documentSymbol", {"textDocument": {"uri": uri}})
+    assert [(s["name"], s["kind"]) for s in symbols] == [
+        ("p", 13), ("semantics", 7), ("spec 1", 24)]
