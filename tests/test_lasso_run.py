@@ -6,6 +6,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+import pytest
 from conftest import run_cli
 
 from cosmop_lang.runtime.plan import unrolled_steps
@@ -68,3 +69,13 @@ def test_a_lasso_plan_whose_last_step_misses_the_loop_is_refused(tmp_path: Path)
     last = document["bound"] + 1
     assert f"step {last} (" in result.stderr and "the last step of a lasso ends at" in result.stderr
     assert f"not in state {document['loop']}'s pose" in result.stderr
+
+
+@pytest.mark.slow
+def test_patrol_among_people_replans_lassos_and_completes(tmp_path: Path) -> None:
+    assert run_cli("example", "patrol", "-o", tmp_path).exit_code == 0
+    result = run_cli("run", tmp_path / "task.cltl", "--scene", tmp_path / "scene.toml",
+                     "--humans", "3", "--seed", "2", "--format", "json")
+    data = json.loads(result.stdout)
+    assert result.exit_code == 0 and data["status"] == "completed"
+    assert data["replans"] > 0 and data["steps_done"] == data["steps_total"]
