@@ -61,7 +61,11 @@ class InstantScan:
     @staticmethod
     def make(encoding: Encoding) -> InstantScan | None:
         """The scan of the encoding's program, or None if it lowers neither as a step window
-        nor instant by instant (`temporal.incremental.supports`): then each bound is whole."""
+        nor instant by instant (`temporal.incremental.supports`), or if its traces are lassos
+        (infinite semantics: the loop closes at K, so a bound is no prefix of the next): then
+        each bound is whole."""
+        if encoding.program.infinite:
+            return None
         scan = InstantScan(encoding)
         if scan.window is None and not supports(
                 [c.formula for c in scan.initial + scan.every]):
