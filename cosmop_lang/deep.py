@@ -29,14 +29,21 @@ _OLD_LIMIT = 0
 def run_deep(fn: Callable[..., R], *args: Any, **kwargs: Any) -> R:
     """Call fn(*args, **kwargs) on a big-stack thread; return its result or raise its error."""
     box: dict[str, Any] = {}
+    done = threading.Event()
 
     def target() -> None:
+        me = threading.current_thread()
         try:
             box["value"] = fn(*args, **kwargs)
         except BaseException as e:  # noqa: BLE001 - handed back to the caller's thread
-            box["error"] = e
-        finally:
-            threading.current_thread().cosmop_finished = True  # type: ignore[attr-defined]
+            box.setdefault("error", e)
+        while True:  # a stop raised again after fn ended lands here, and is dropped
+            try:
+                me.cosmop_finished = True  # type: ignore[attr-defined]
+                done.set()
+                return
+            except BaseException:  # noqa: BLE001, S112
+                continue
 
     _raise_limit()
     try:
@@ -50,9 +57,12 @@ def run_deep(fn: Callable[..., R], *args: Any, **kwargs: Any) -> R:
         from . import limits
 
         try:
-            while worker.is_alive():
-                worker.join(0.05)
+            # an Event, not `join()`: on Python 3.11 a KeyboardInterrupt that lands in `join()`
+            # marks the running thread as stopped (the bpo-45274 handling), and `is_alive()`
+            # must stay true for `limits.stop`
+            while not done.wait(0.05) and worker.is_alive():
                 limits.enforce(worker)  # the run's --timeout and --max-memory
+            worker.join(1.0)
         except KeyboardInterrupt:
             # the pipeline stops too (its `finally` blocks remove temporary files), solvers first
             limits.stop(worker, KeyboardInterrupt)
@@ -63,6 +73,10 @@ def run_deep(fn: Callable[..., R], *args: Any, **kwargs: Any) -> R:
         _restore_limit()
     if "error" in box:
         raise box["error"]
+    if "value" not in box:
+        from .errors import InternalError
+
+        raise InternalError("internal: the pipeline thread ended without an answer")
     return box["value"]
 
 

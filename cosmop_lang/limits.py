@@ -28,6 +28,7 @@ import time
 from collections.abc import Iterator
 from dataclasses import dataclass
 from types import FrameType, TracebackType
+from typing import Any
 
 from .errors import ResourceError
 
@@ -193,6 +194,7 @@ def stop(worker: threading.Thread, exc: type[BaseException] = _Stop) -> None:
     reaper, which keeps raising it until the thread ends."""
     from . import procs
 
+    _quiet_stops()
     procs.kill_all()
     # a check waiting on a killed solver answers `unknown (interrupted)` and the pipeline may
     # end by itself; if it does not, the exception stops it
@@ -234,13 +236,35 @@ def _raise_until_gone(threads: list[threading.Thread], exc: type[BaseException],
 
 
 def _running(worker: threading.Thread) -> bool:
-    """Whether the thread still runs the pipeline. Not `is_alive()`: on Python 3.11, a
-    KeyboardInterrupt that lands in `join()` marks a running thread as stopped (the bpo-45274
-    handling). A pipeline thread whose function has returned (`deep.run_deep` marks it
-    `cosmop_finished`) no longer counts: an exception raised in it then would land in the
-    threading module's own clean-up."""
-    return (worker.ident is not None and not getattr(worker, "cosmop_finished", False)
-            and worker.ident in sys._current_frames())
+    """Whether the thread still runs the pipeline: alive (the thread object's own state, so a
+    thread that ended cannot be mistaken for a new one that got its ident), and its function
+    not yet returned (`deep.run_deep` marks it `cosmop_finished`: an exception raised in it
+    then would land in the threading module's own clean-up)."""
+    return worker.is_alive() and not getattr(worker, "cosmop_finished", False)
+
+
+def _quiet_stops() -> None:
+    """Keep a stop that lands where Python cannot raise it off the user's terminal: in a
+    finalizer or a gc callback (`sys.unraisablehook`: "Exception ignored in ...") or past the
+    end of the pipeline's function (`threading.excepthook`). Other reports pass through."""
+    if not getattr(threading.excepthook, "cosmop_quiet", False):
+        thread_hook = threading.excepthook
+
+        def quiet_thread(args: Any) -> None:
+            if args.exc_type is not _Stop:
+                thread_hook(args)
+
+        quiet_thread.cosmop_quiet = True  # type: ignore[attr-defined]
+        threading.excepthook = quiet_thread
+    if not getattr(sys.unraisablehook, "cosmop_quiet", False):
+        unraisable_hook = sys.unraisablehook
+
+        def quiet_unraisable(unraisable: Any) -> None:
+            if unraisable.exc_type is not _Stop:
+                unraisable_hook(unraisable)
+
+        quiet_unraisable.cosmop_quiet = True  # type: ignore[attr-defined]
+        sys.unraisablehook = quiet_unraisable
 
 
 def memory_error(err: MemoryError) -> LimitExceeded:

@@ -34,6 +34,20 @@ def cosmopc(*args: str | Path, timeout: float = 120) -> subprocess.CompletedProc
                           capture_output=True, text=True, timeout=timeout, check=False)
 
 
+def without_trap_warnings(stderr: str) -> list[str]:
+    """The lines of stderr without the finite-trace-trap warnings (`G F p`, `F G !p` in
+    HUGE_BOUND), each a located line, the source line and its caret."""
+    lines = stderr.strip().splitlines()
+    out, i = [], 0
+    while i < len(lines):
+        if ": warning: `" in lines[i] and "under finite semantics" in lines[i]:
+            i += 3
+            continue
+        out.append(lines[i])
+        i += 1
+    return out
+
+
 def pipeline_threads() -> list[threading.Thread]:
     """The pipeline threads still running, after a second for those that are ending."""
     threads = [t for t in threading.enumerate() if t.name == "cosmop-pipeline"]
@@ -55,7 +69,7 @@ def test_timeout_10_on_bound_100000_exits_3_in_about_12_s(huge_bound: Path) -> N
     result = run_cli("solve", huge_bound, "--timeout", "10")
     took = time.monotonic() - started
     assert result.exit_code == 3, (result.stdout, result.stderr)
-    *notes, last = result.stderr.strip().splitlines()
+    *notes, last = without_trap_warnings(result.stderr)
     # yices may crash on this problem: the rescue on z3 is said first, and interrupted in time
     assert all(n.startswith("note: yices: ") for n in notes), result.stderr
     match = STOPPED.match(last)
@@ -68,7 +82,7 @@ def test_timeout_10_on_bound_100000_exits_3_in_about_12_s(huge_bound: Path) -> N
 def test_compile_stops_at_its_timeout_naming_the_stage(huge_bound: Path) -> None:
     result = run_cli("compile", huge_bound, "--timeout", "1", "-o", os.devnull)
     assert result.exit_code == 3, result.stderr
-    match = STOPPED.match(result.stderr.strip())
+    match = STOPPED.match("\n".join(without_trap_warnings(result.stderr)))
     assert match and match["stage"] in ("lowering", "printing"), result.stderr
     assert pipeline_threads() == []
 
@@ -105,7 +119,7 @@ def test_a_run_growing_past_max_memory_stops_with_exit_3(huge_bound: Path) -> No
     run = cosmopc("compile", huge_bound, "--max-memory", "150", "-o", os.devnull)
     assert run.returncode == 3, run.stderr
     assert re.match(r"^error: out of memory: the run grew past --max-memory 150 MB \(\d+ MB\) "
-                    r"while [a-z ]+$", run.stderr.strip()), run.stderr
+                    r"while [a-z ]+$", "\n".join(without_trap_warnings(run.stderr))), run.stderr
     assert "Traceback" not in run.stderr
 
 
