@@ -263,7 +263,7 @@ class AstBuilder:
         return P.BoundDecl(self.span(ch[0].start_pos, _end(ch[1])), self.node(ch[1]))
 
     def semantics_decl(self, ch: list[Any]) -> P.SemanticsDecl:
-        kind = ch[1].children[0]
+        kind = ch[1]  # the word (`_semantics_kind` is inlined)
         return P.SemanticsDecl(self.span(ch[0].start_pos, kind.end_pos), str(kind))
 
     def def_decl(self, ch: list[Any]) -> P.DefDecl:
