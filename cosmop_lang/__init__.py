@@ -13,7 +13,7 @@ SMT encoding -> backend -> model -> trace/plan -> certification (docs/api.md).
 
 Layers, from the bottom (each part imports only the parts of the layers below it; checked by
 benchmarks/import_graph.py):
-  base: cache_dir, source, errors, exitcodes, deep, procs, resources, outputs, safe_write, wording, backend_names, limits, streams, jsonlines
+  base: cache_dir, source, errors, exitcodes, start_signals, deep, procs, resources, outputs, safe_write, wording, backend_names, limits, streams, jsonlines
   ir: ir
   front: syntax, scene, examples, format
   files: imports

@@ -12,11 +12,11 @@ import signal
 import sys
 
 from . import exitcodes
-from .cli_guard import catch_start_up_signals, run_guarded
-from .cli_guard import err as _err
+from .start_signals import catch_start_up_signals
 
-# importing typer and the commands is most of cosmopc's start-up: a Ctrl-C then must be as
-# clean as later (the handlers are put back at the end of this module; `main` sets them again)
+# importing the guard, typer and the commands is most of cosmopc's start-up: a Ctrl-C then must
+# be as clean as later (the handlers are put back at the end of this module; `main` sets them
+# again)
 _IMPORT_HANDLERS = catch_start_up_signals()
 
 import json
@@ -26,6 +26,8 @@ from pathlib import Path
 
 import typer
 
+from .cli_guard import err as _err
+from .cli_guard import run_guarded
 from .cli_options import (  # the shared options and helpers of every command
     BackendOpt,
     BoundOpt,
@@ -40,7 +42,6 @@ from .cli_options import (  # the shared options and helpers of every command
     SemanticsOpt,
     SpecArg,
     TimeoutOpt,
-    _check_timeout,
     _keep_inputs,
     _load,
     _parse_bound,

@@ -12,39 +12,12 @@ import json
 import os
 import signal
 import sys
-import threading
 from collections.abc import Callable
 from typing import Any
 
 from . import exitcodes
 from .errors import CosmopError
-
-
-def _interrupted_while_starting(signum: int, frame: Any) -> None:
-    """Ctrl-C or SIGTERM before a command body runs (or after it): no solver yet, exit 3."""
-    sys.stderr.write("cosmopc: interrupted\n")
-    raise SystemExit(exitcodes.UNKNOWN)
-
-
-def catch_start_up_signals() -> dict[int, Any]:
-    """Make SIGINT/SIGTERM end cosmopc with `cosmopc: interrupted`, exit 3, instead of a
-    KeyboardInterrupt traceback (or typer's silent 130); `guarded` takes over for the body.
-
-    Only where the handlers are still Python's defaults and only in the main thread, so an
-    application that imports this module keeps its own. Returns the handlers replaced.
-    """
-    if threading.current_thread() is not threading.main_thread():
-        return {}
-    defaults = {signal.SIGINT: signal.default_int_handler, signal.SIGTERM: signal.SIG_DFL}
-    replaced = {}
-    for sig, default in defaults.items():
-        if signal.getsignal(sig) is default:
-            replaced[sig] = signal.signal(sig, _interrupted_while_starting)
-    return replaced
-
-
-# importing typer and the commands is most of cosmopc's start-up: a Ctrl-C then must be as
-# clean as later (the handlers are put back at the end of this module; `main` sets them again)
+from .start_signals import catch_start_up_signals  # noqa: F401 - part of the guard
 
 
 class Outcome:

@@ -43,7 +43,7 @@ def shorter_bound(program: Program, trace: Trace) -> int | None:
         values = {key: [row[i] for i in kept] for key, row in trace.values.items()}
         try:
             numeric = trace_values(prog, values, bound)
-        except Exception:  # noqa: BLE001 - a cut the checker cannot read is no answer
+        except Exception:  # noqa: BLE001, S112 - a cut the checker cannot read is no answer
             continue
         if first_violation(prog, numeric, bound) is None:
             return bound
