@@ -51,6 +51,15 @@ DOOR_CHANCE, DOOR_REACHED = 0.3, 150.0
 #: people go through a door from and to points this far beyond its poses (the robot's
 #: waypoints), on the line through them, mm
 DOOR_APPROACH = 400.0
+#: courtesy to the robot (people give way to a machine): a new goal, and the way to it, keep
+#: this far clear of the robot's centre beyond the person's radius and the robot's circumradius,
+#: mm; a person whose way runs closer, with the robot within YIELD_NEAR, turns to another goal
+YIELD_PATH, YIELD_NEAR = 150.0, 2000.0
+#: a door whose passage (between its two approach points) runs this close to the robot's centre
+#: is left to the robot: nobody sets off for it, and who is on the way to it turns away, mm
+YIELD_DOOR = 900.0
+#: courtesy looks again at a person's goal this often, s
+YIELD_RECHECK = 1.0
 
 
 class SocialForce:
@@ -75,6 +84,9 @@ class SocialForce:
         self.since = np.zeros(n)  # when it last got GOAL_PROGRESS closer
         self.reach = np.full(n, GOAL_REACHED)  # how close counts as there
         self.then: list[np.ndarray | None] = [None] * n  # the goal after this one (a door's far pose)
+        self.door: list[tuple[np.ndarray, np.ndarray] | None] = [None] * n  # a door trip's ends
+        self.checked = np.zeros(n)  # when courtesy last looked at the goal
+        self.robot: tuple[float, float, float, float] | None = None  # x, y, theta, half side
 
     # -- goals ----------------------------------------------------------------------------
     def _new_goal(self, i: int, here: np.ndarray, t: float, static: Rects) -> None:
@@ -90,6 +102,7 @@ class SocialForce:
         if nxt is not None:  # on through the door: its poses face each other across the opening
             self._set_goal(i, here, nxt, t)
             return
+        self.door[i] = None
         if self.doors and self.rng.uniform() < DOOR_CHANCE:
             # to another room: to a point on a door's line in sight, then straight through to
             # the point on the other side; both DOOR_APPROACH beyond the door's poses, which are
@@ -105,13 +118,15 @@ class SocialForce:
                 a, b = (a if free(a) else p), (b if free(b) else q)  # no room beyond: the pose
                 ends += [(a, b), (b, a)]
             near = [(a, b) for a, b in ends if math.hypot(*(a - here)) > GOAL_REACHED
-                    and in_sight(a)]
+                    and in_sight(a) and not self._robot_at_door(a, b)
+                    and not self._way_blocked(i, here, a)]
             if near:
                 a, b = near[int(self.rng.integers(len(near)))]
                 self._set_goal(i, here, a, t, DOOR_REACHED)
-                self.then[i] = b
+                self.then[i], self.door[i] = b, (a, b)
                 return
-        fallback = None
+        # a random free point: in sight, its way clear of the robot, if any of the tries is
+        fallback, rank = None, -1
         for _ in range(GOAL_TRIES):
             m = r + GOAL_CLEARANCE
             g = self.rng.uniform([xmin + m, ymin + m], [xmax - m, ymax - m])
@@ -119,11 +134,38 @@ class SocialForce:
                 continue
             if math.hypot(*(g - here)) < 2 * GOAL_REACHED:
                 continue
-            fallback = g if fallback is None else fallback
-            if in_sight(g):
-                fallback = g
+            score = 2 * in_sight(g) + (not self._way_blocked(i, here, g))
+            if score > rank:
+                fallback, rank = g, score
+            if rank == 3:
                 break
         self._set_goal(i, here, here if fallback is None else fallback, t)
+
+    # -- courtesy to the robot ----------------------------------------------------------------
+    def _way_blocked(self, i: int, here: np.ndarray, goal: np.ndarray) -> bool:
+        """Whether the straight way from `here` to `goal` runs (or ends) by the robot."""
+        if self.robot is None or self.robot[3] <= 0:
+            return False
+        rx, ry, _, half = self.robot
+        c = np.array([rx, ry])
+        if math.hypot(*(c - here)) > YIELD_NEAR:
+            return False
+        keep = float(self.radius[i]) + half * math.sqrt(2) + YIELD_PATH
+        return _point_segment(c, here, goal) < keep
+
+    def _robot_at_door(self, a: np.ndarray, b: np.ndarray) -> bool:
+        """Whether the robot is in, or by, the passage of a door (a to b)."""
+        if self.robot is None or self.robot[3] <= 0:
+            return False
+        return _point_segment(np.array(self.robot[:2]), a, b) < YIELD_DOOR
+
+    def _yields(self, i: int, here: np.ndarray) -> bool:
+        """Whether person i gives up their goal for the robot: on the way to a door the robot
+        is at (not yet in its opening), or walking towards the robot."""
+        trip = self.door[i]
+        if trip is not None and self.then[i] is not None and self._robot_at_door(*trip):
+            return True  # still on the near side: wait for another time, go elsewhere
+        return self._way_blocked(i, here, self.goal[i])
 
     def _set_goal(
         self, i: int, here: np.ndarray, goal: np.ndarray, t: float, reach: float = GOAL_REACHED
@@ -138,7 +180,14 @@ class SocialForce:
             here = pos[i]
             if np.isnan(self.goal[i, 0]):
                 self._new_goal(i, here, t, static)
+                self.checked[i] = t
                 continue
+            if t - self.checked[i] >= YIELD_RECHECK:
+                self.checked[i] = t
+                if self._yields(i, here):
+                    self.then[i] = None
+                    self._new_goal(i, here, t, static)
+                    continue
             d = math.hypot(*(self.goal[i] - here))
             if d < self.reach[i] or t - self.since[i] > GOAL_PATIENCE:
                 if d >= self.reach[i]:
@@ -167,6 +216,7 @@ class SocialForce:
         """(n, 2) accelerations of the members at `pos` with velocities `vel` and desired speeds
         `speed`; `others` (m, 2) are every person (members included), `robot` (x, y, theta,
         half side)."""
+        self.robot = robot
         self._update_goals(pos, t, static)
         to_goal = self.goal - pos
         dist = np.hypot(to_goal[:, 0], to_goal[:, 1])
@@ -240,6 +290,14 @@ def _repel(away: np.ndarray, r: np.ndarray, strength: float, reach: float) -> np
     f = np.where(gap < REACH, strength * np.exp(-np.maximum(gap, -r) / reach), 0.0)
     unit = away / np.maximum(d, 1e-9)[..., None]
     return np.sum(f[..., None] * unit, axis=1)
+
+
+def _point_segment(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> float:
+    """The distance from point p to the segment a-b."""
+    ab = b - a
+    den = float(ab @ ab)
+    u = 0.0 if den <= 0 else min(1.0, max(0.0, float((p - a) @ ab) / den))
+    return float(np.hypot(*(p - a - u * ab)))
 
 
 def _inside_any(p: np.ndarray, rects: Rects, margin: float) -> bool:
