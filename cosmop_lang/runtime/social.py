@@ -43,6 +43,9 @@ REACH = 2000.0
 GOAL_REACHED, GOAL_PROGRESS, GOAL_PATIENCE = 300.0, 300.0, 4.0
 #: goals keep this far (beyond the radius) from walls and objects, where their push is weak, mm
 GOAL_CLEARANCE = 250.0
+#: every other goal is drawn within this distance of the person (each axis), and may lie this
+#: close (beyond the radius) to walls and objects: a 1 m corridor has goals too, mm
+LOCAL_REACH, LOCAL_CLEARANCE = 1500.0, 100.0
 #: how many random points a new goal is drawn from
 GOAL_TRIES = 40
 #: the chance that a new goal is a door in sight (then on through it, to its other pose), and
@@ -58,6 +61,8 @@ YIELD_PATH, YIELD_NEAR = 150.0, 2000.0
 #: a door whose passage (between its two approach points) runs this close to the robot's centre
 #: is left to the robot: nobody sets off for it, and who is on the way to it turns away, mm
 YIELD_DOOR = 900.0
+#: with no way clear of the robot a person steps this far straight away from it, mm
+STEP_ASIDE = 600.0
 #: courtesy looks again at a person's goal this often, s
 YIELD_RECHECK = 1.0
 
@@ -127,10 +132,17 @@ class SocialForce:
                 return
         # a random free point: in sight, its way clear of the robot, if any of the tries is
         fallback, rank = None, -1
-        for _ in range(GOAL_TRIES):
-            m = r + GOAL_CLEARANCE
-            g = self.rng.uniform([xmin + m, ymin + m], [xmax - m, ymax - m])
-            if len(static) and _inside_any(g, grown, GOAL_CLEARANCE):
+        for k in range(GOAL_TRIES):
+            # every other try near here, closer to walls: narrow corridors have goals too
+            clear = GOAL_CLEARANCE if k % 2 == 0 else LOCAL_CLEARANCE
+            m = r + clear
+            lo, hi = np.array([xmin + m, ymin + m]), np.array([xmax - m, ymax - m])
+            if k % 2:
+                lo, hi = np.maximum(lo, here - LOCAL_REACH), np.minimum(hi, here + LOCAL_REACH)
+                if np.any(lo >= hi):
+                    continue
+            g = self.rng.uniform(lo, hi)
+            if len(static) and _inside_any(g, grown, clear):
                 continue
             if math.hypot(*(g - here)) < 2 * GOAL_REACHED:
                 continue
@@ -139,6 +151,16 @@ class SocialForce:
                 fallback, rank = g, score
             if rank == 3:
                 break
+        if (fallback is None or rank % 2 == 0) and self.robot is not None and self.robot[3] > 0:
+            # every way runs by the robot: step aside, straight away from it, or wait here
+            away = here - np.array(self.robot[:2])
+            aside = here + STEP_ASIDE * away / max(float(np.hypot(*away)), 1e-9)
+            inside = xmin + r <= aside[0] <= xmax - r and ymin + r <= aside[1] <= ymax - r
+            if inside and in_sight(aside) and not (len(static) and _inside_any(aside, grown, 0.0)):
+                self._set_goal(i, here, aside, t)
+            else:  # until GOAL_PATIENCE is up (a goal never reached)
+                self._set_goal(i, here, here.copy(), t, -1.0)
+            return
         self._set_goal(i, here, here if fallback is None else fallback, t)
 
     # -- courtesy to the robot ----------------------------------------------------------------
@@ -151,7 +173,9 @@ class SocialForce:
         if math.hypot(*(c - here)) > YIELD_NEAR:
             return False
         keep = float(self.radius[i]) + half * math.sqrt(2) + YIELD_PATH
-        return _point_segment(c, here, goal) < keep
+        near = _point_segment(c, here, goal)
+        # closer than that, and closer than the person is now: a way away from it is no way by
+        return near < keep and near < math.hypot(*(c - here)) - 1.0
 
     def _robot_at_door(self, a: np.ndarray, b: np.ndarray) -> bool:
         """Whether the robot is in, or by, the passage of a door (a to b)."""

@@ -72,7 +72,9 @@ class SupervisorConfig:
     timeout_factor: float = 8.0  #: ... plus this many times its length at v_max
     place_tol: float = 25.0  #: Leave puts an object on its planned spot if this far aside, mm
     event_timeout: float = 20.0  #: a PickUp/Leave may wait this long (for a person to move), s
-    block_time: float = 5.0  #: a person on the waypoint this long blocks the step, s
+    block_time: float = 5.0  #: a person on the waypoint this long blocks the step, s ...
+    standing_speed: float = 100.0  #: ... if slower than this then (mm/s), else the robot waits
+    block_patience: float = 15.0  #: ... for a person shuffling on it this long at most, s
     settle_time: float = 2.0  #: stopped within tolerance this long counts as arrived, s
     max_replans: int = 10
     blocking_radius: float = 1000.0  #: people this close to the robot are reported as blocking
@@ -447,12 +449,14 @@ class Supervisor:
         occupants: dict[int, tuple[float, float, float]],
     ) -> str | None:
         """The name of a person who has stood on the waypoint's footprint for `block_time`
-        (moving less than `STANDING_DRIFT`), else None; `occupants` tracks since when and where."""
+        (moving less than `STANDING_DRIFT`) and is slower than `standing_speed` now, or for
+        `block_patience` at any speed, else None; `occupants` tracks since when and where."""
         w, c = self.world, self.world.crowd
         if not len(c.names):
             return None
         th = w.robot.theta if theta is None else theta
         on = square_discs_distance(x, y, th, w.half, c.pos, c.radius) <= 0
+        speeds = np.hypot(*c.velocities().T)
         for j in range(len(c.names)):
             px, py = float(c.pos[j, 0]), float(c.pos[j, 1])
             if not on[j]:
@@ -461,7 +465,11 @@ class Supervisor:
             t0, x0, y0 = occupants.setdefault(j, (w.t, px, py))
             if math.hypot(px - x0, py - y0) > STANDING_DRIFT:
                 occupants[j] = (w.t, px, py)  # walking through, not standing: start again
-            elif w.t - t0 >= self.cfg.block_time:
+            elif w.t - t0 >= self.cfg.block_patience or (
+                w.t - t0 >= self.cfg.block_time and speeds[j] < self.cfg.standing_speed
+            ):
+                # someone still moving may be on their way off (reactive people give way):
+                # replanning would only give the same plan back; wait, up to block_patience
                 return c.names[j]
         return None
 
