@@ -43,9 +43,10 @@ REACH = 2000.0
 GOAL_REACHED, GOAL_PROGRESS, GOAL_PATIENCE = 300.0, 300.0, 4.0
 #: goals keep this far (beyond the radius) from walls and objects, where their push is weak, mm
 GOAL_CLEARANCE = 250.0
-#: every other goal is drawn within this distance of the person (each axis), and may lie this
-#: close (beyond the radius) to walls and objects: a 1 m corridor has goals too, mm
-LOCAL_REACH, LOCAL_CLEARANCE = 1500.0, 100.0
+#: every other goal is drawn along a random heading from the person, within this distance, in
+#: free space this far (beyond the radius) from walls and objects, checked every RAY_STEP: a 1 m
+#: corridor has goals too, mm
+LOCAL_REACH, LOCAL_CLEARANCE, RAY_STEP = 1500.0, 100.0, 100.0
 #: how many random points a new goal is drawn from
 GOAL_TRIES = 40
 #: the chance that a new goal is a door in sight (then on through it, to its other pose), and
@@ -63,6 +64,8 @@ YIELD_PATH, YIELD_NEAR = 150.0, 2000.0
 YIELD_DOOR = 900.0
 #: with no way clear of the robot a person steps this far straight away from it, mm
 STEP_ASIDE = 600.0
+#: the directions tried for that, from straight away from the robot, deg
+ASIDE_TURNS = (0.0, 45.0, -45.0, 90.0, -90.0)
 #: courtesy looks again at a person's goal this often, s
 YIELD_RECHECK = 1.0
 
@@ -90,7 +93,7 @@ class SocialForce:
         self.reach = np.full(n, GOAL_REACHED)  # how close counts as there
         self.then: list[np.ndarray | None] = [None] * n  # the goal after this one (a door's far pose)
         self.door: list[tuple[np.ndarray, np.ndarray] | None] = [None] * n  # a door trip's ends
-        self.checked = np.zeros(n)  # when courtesy last looked at the goal
+        self.checked = np.full(n, -np.inf)  # when courtesy last looked at the goal
         self.robot: tuple[float, float, float, float] | None = None  # x, y, theta, half side
 
     # -- goals ----------------------------------------------------------------------------
@@ -134,16 +137,15 @@ class SocialForce:
         fallback, rank = None, -1
         for k in range(GOAL_TRIES):
             # every other try near here, closer to walls: narrow corridors have goals too
-            clear = GOAL_CLEARANCE if k % 2 == 0 else LOCAL_CLEARANCE
-            m = r + clear
-            lo, hi = np.array([xmin + m, ymin + m]), np.array([xmax - m, ymax - m])
             if k % 2:
-                lo, hi = np.maximum(lo, here - LOCAL_REACH), np.minimum(hi, here + LOCAL_REACH)
-                if np.any(lo >= hi):
+                g = self._along_a_ray(here, r, grown)
+                if g is None:
                     continue
-            g = self.rng.uniform(lo, hi)
-            if len(static) and _inside_any(g, grown, clear):
-                continue
+            else:
+                m = r + GOAL_CLEARANCE
+                g = self.rng.uniform([xmin + m, ymin + m], [xmax - m, ymax - m])
+                if len(static) and _inside_any(g, grown, GOAL_CLEARANCE):
+                    continue
             if math.hypot(*(g - here)) < 2 * GOAL_REACHED:
                 continue
             score = 2 * in_sight(g) + (not self._way_blocked(i, here, g))
@@ -152,14 +154,19 @@ class SocialForce:
             if rank == 3:
                 break
         if (fallback is None or rank % 2 == 0) and self.robot is not None and self.robot[3] > 0:
-            # every way runs by the robot: step aside, straight away from it, or wait here
+            # every way runs by the robot: step aside, away from it (straight, else turned up
+            # to 90 degrees either way), or wait here
             away = here - np.array(self.robot[:2])
-            aside = here + STEP_ASIDE * away / max(float(np.hypot(*away)), 1e-9)
-            inside = xmin + r <= aside[0] <= xmax - r and ymin + r <= aside[1] <= ymax - r
-            if inside and in_sight(aside) and not (len(static) and _inside_any(aside, grown, 0.0)):
-                self._set_goal(i, here, aside, t)
-            else:  # until GOAL_PATIENCE is up (a goal never reached)
-                self._set_goal(i, here, here.copy(), t, -1.0)
+            heading = math.atan2(away[1], away[0])
+            for turn in ASIDE_TURNS:
+                a = heading + math.radians(turn)
+                aside = here + STEP_ASIDE * np.array([math.cos(a), math.sin(a)])
+                inside = xmin + r <= aside[0] <= xmax - r and ymin + r <= aside[1] <= ymax - r
+                if (inside and in_sight(aside) and not self._way_blocked(i, here, aside)
+                        and not (len(static) and _inside_any(aside, grown, 0.0))):
+                    self._set_goal(i, here, aside, t)
+                    return
+            self._set_goal(i, here, here.copy(), t, -1.0)  # until GOAL_PATIENCE is up
             return
         self._set_goal(i, here, here if fallback is None else fallback, t)
 
@@ -190,6 +197,25 @@ class SocialForce:
         if trip is not None and self.then[i] is not None and self._robot_at_door(*trip):
             return True  # still on the near side: wait for another time, go elsewhere
         return self._way_blocked(i, here, self.goal[i])
+
+    def _along_a_ray(self, here: np.ndarray, r: float, grown: Rects) -> np.ndarray | None:
+        """A goal in sight: a random heading, as far along it as free space goes (up to
+        LOCAL_REACH, LOCAL_CLEARANCE from walls and objects), a random point of that, or None."""
+        xmin, ymin, xmax, ymax = self.box
+        a = self.rng.uniform(-math.pi, math.pi)
+        u = np.array([math.cos(a), math.sin(a)])
+        free = 0.0
+        for d in np.arange(RAY_STEP, LOCAL_REACH + 1.0, RAY_STEP):
+            p = here + d * u
+            m = r + LOCAL_CLEARANCE
+            if not (xmin + m <= p[0] <= xmax - m and ymin + m <= p[1] <= ymax - m):
+                break
+            if len(grown) and _inside_any(p, grown, LOCAL_CLEARANCE):
+                break
+            free = float(d)
+        if free < 2 * GOAL_REACHED:
+            return None
+        return here + self.rng.uniform(2 * GOAL_REACHED, free) * u
 
     def _set_goal(
         self, i: int, here: np.ndarray, goal: np.ndarray, t: float, reach: float = GOAL_REACHED
