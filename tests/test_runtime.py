@@ -61,10 +61,8 @@ def test_the_log_is_json_with_every_cycle(alone):
 
 
 def _run(humans: int, seed: int):
-    # 900 s, the limit these runs had before it followed the plan (20 x this short plan's
-    # nominal 23 s is 461 s, which reactive crowds in the doors can use up)
-    result = run_plan(SCENE, STEPS, humans=humans, seed=seed, replan=retry_replanner,
-                      max_time=900.0)
+    # the default limit, 20 x the plan's nominal duration
+    result = run_plan(SCENE, STEPS, humans=humans, seed=seed, replan=retry_replanner)
     result.log = []  # the per-cycle log stays in the worker: only the verdicts are needed
     return result
 

@@ -38,7 +38,8 @@ def on_a_trip_through_d3(world: World) -> None:
     sf = world.crowd.social
     assert sf is not None
     sf.goal[0], sf.reach[0], sf.best[0] = D3_NORTH, 150.0, math.inf
-    sf.then[0], sf.door[0] = D3_SOUTH.copy(), (D3_NORTH.copy(), D3_SOUTH.copy())
+    sf.then[0] = D3_SOUTH.copy()
+    sf.door[0] = (D3_NORTH.copy(), D3_SOUTH.copy(), np.array([-1000.0, 0.0]))
 
 
 def test_nobody_goes_through_a_doorway_the_robot_is_at():

@@ -92,7 +92,8 @@ class SocialForce:
         self.since = np.zeros(n)  # when it last got GOAL_PROGRESS closer
         self.reach = np.full(n, GOAL_REACHED)  # how close counts as there
         self.then: list[np.ndarray | None] = [None] * n  # the goal after this one (a door's far pose)
-        self.door: list[tuple[np.ndarray, np.ndarray] | None] = [None] * n  # a door trip's ends
+        #: a door trip's ends and the middle of the door's poses (in its opening)
+        self.door: list[tuple[np.ndarray, ...] | None] = [None] * n
         self.checked = np.full(n, -np.inf)  # when courtesy last looked at the goal
         self.robot: tuple[float, float, float, float] | None = None  # x, y, theta, half side
 
@@ -124,14 +125,14 @@ class SocialForce:
                 u = (q - p) / max(float(np.hypot(*(q - p))), 1e-9)
                 a, b = p - DOOR_APPROACH * u, q + DOOR_APPROACH * u
                 a, b = (a if free(a) else p), (b if free(b) else q)  # no room beyond: the pose
-                ends += [(a, b), (b, a)]
-            near = [(a, b) for a, b in ends if math.hypot(*(a - here)) > GOAL_REACHED
+                ends += [(a, b, (p + q) / 2), (b, a, (p + q) / 2)]
+            near = [(a, b, m) for a, b, m in ends if math.hypot(*(a - here)) > GOAL_REACHED
                     and in_sight(a) and not self._robot_at_door(a, b)
                     and not self._way_blocked(i, here, a)]
             if near:
-                a, b = near[int(self.rng.integers(len(near)))]
+                a, b, mid = near[int(self.rng.integers(len(near)))]
                 self._set_goal(i, here, a, t, DOOR_REACHED)
-                self.then[i], self.door[i] = b, (a, b)
+                self.then[i], self.door[i] = b, (a, b, mid)
                 return
         # a random free point: in sight, its way clear of the robot, if any of the tries is
         fallback, rank = None, -1
@@ -194,8 +195,12 @@ class SocialForce:
         """Whether person i gives up their goal for the robot: on the way to a door the robot
         is at (not yet in its opening), or walking towards the robot."""
         trip = self.door[i]
-        if trip is not None and self.then[i] is not None and self._robot_at_door(*trip):
-            return True  # still on the near side: wait for another time, go elsewhere
+        if trip is not None and self._robot_at_door(trip[0], trip[1]):
+            a, b = trip[0], trip[1]
+            mid = (a + b) / 2 if len(trip) < 3 else trip[2]
+            before = float((here - mid) @ (b - a)) < 0  # not through the wall yet
+            if before and math.hypot(*(here - mid)) > float(self.radius[i]):
+                return True  # not in the opening yet: another time; go elsewhere now
         return self._way_blocked(i, here, self.goal[i])
 
     def _along_a_ray(self, here: np.ndarray, r: float, grown: Rects) -> np.ndarray | None:
