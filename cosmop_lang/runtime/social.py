@@ -15,6 +15,12 @@ points in sight, or (3 times in 10) a point in sight on a door's line 400 mm bey
 poses and then the point 400 mm beyond the other, straight through the opening, into the next
 room (all randomness from the generator passed in); a
 reached goal, or 4 s without getting 300 mm closer, picks a new one.
+
+People give way to the robot (courtesy, `YIELD_*`): nobody sets off through a door the robot is
+at, and who has not reached its opening yet turns away; a goal whose way runs by the robot is
+given up for one whose way keeps clear; with none, the person steps aside or waits. Forces alone
+deadlock in doorways: the robot's push holds a person whose goal lies beyond it close enough
+that passive safety keeps the robot stopped.
 """
 
 from __future__ import annotations

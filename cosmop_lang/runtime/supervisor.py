@@ -2,7 +2,8 @@
 
 Each step gets its controller (DWA for Go To, the push controller, the gripper events), a
 timeout, and an end check against its waypoint (within `pos_tol` mm and `heading_tol` deg). A
-step fails when it times out, when a person stands on its waypoint for `block_time` seconds, or
+step fails when it times out, when a person stands on its waypoint for `block_time` seconds
+(slower than `standing_speed` then; someone still moving is waited for, up to `block_patience`), or
 when its event cannot happen; then the `replan(current_state, scene_update)` callback is asked
 for new steps (the robot pose, the objects' states, the obstacles in the way) and the run goes
 on with them. Every cycle is checked by the monitor and logged.
