@@ -101,6 +101,8 @@ class SocialForce:
         #: a door trip's ends and the middle of the door's poses (in its opening)
         self.door: list[tuple[np.ndarray, ...] | None] = [None] * n
         self.checked = np.full(n, -np.inf)  # when courtesy last looked at the goal
+        #: going past the robot after waiting for it once: courtesy does not turn them back
+        self.bold = np.zeros(n, dtype=bool)
         self.robot: tuple[float, float, float, float] | None = None  # x, y, theta, half side
 
     # -- goals ----------------------------------------------------------------------------
@@ -114,6 +116,7 @@ class SocialForce:
                        for q in grown.tolist())
 
         nxt, self.then[i] = self.then[i], None
+        waited, self.bold[i] = bool(self.reach[i] < 0), False  # the goal before was a wait
         if nxt is not None:  # on through the door: its poses face each other across the opening
             self._set_goal(i, here, nxt, t)
             return
@@ -160,7 +163,11 @@ class SocialForce:
                 fallback, rank = g, score
             if rank == 3:
                 break
-        if (fallback is None or rank % 2 == 0) and self.robot is not None and self.robot[3] > 0:
+        if waited and fallback is not None:
+            # waited GOAL_PATIENCE and the robot is still in the way (it waits for them, in a
+            # corner neither can leave): go on past it, as people do
+            self.bold[i] = True
+        elif (fallback is None or rank % 2 == 0) and self.robot is not None and self.robot[3] > 0:
             # every way runs by the robot: step aside, away from it (straight, else turned up
             # to 90 degrees either way), or wait here
             away = here - np.array(self.robot[:2])
@@ -200,6 +207,8 @@ class SocialForce:
     def _yields(self, i: int, here: np.ndarray) -> bool:
         """Whether person i gives up their goal for the robot: on the way to a door the robot
         is at (not yet in its opening), or walking towards the robot."""
+        if self.bold[i]:
+            return False
         trip = self.door[i]
         if trip is not None and self._robot_at_door(trip[0], trip[1]):
             a, b = trip[0], trip[1]
