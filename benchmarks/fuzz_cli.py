@@ -1,25 +1,30 @@
-"""`python -m benchmarks.fuzz_cli`: fuzz every `cosmopc` command at scale, one fork per input.
+"""`python -m benchmarks.fuzz_cli`: fuzz every `cosmopc` command at scale from one loaded process.
 
-The parent loads the CLI and everything it imports once (typer, lark and the grammar, the
-compiler, matplotlib with the Agg backend), then forks a child per input. The child writes the
-input's files, runs its calls through `cosmop_lang.cli.main` in-process (stdout and stderr sent
-to files at the descriptor level), judges each by the contract of tests/test_fuzz.py (an exit
-code of the command's table, no traceback, a `FILE:LINE:COL: error:` or `FILE: error:` first
-line inside a named input on exit 2) and reports back over a pipe. A child still running
-after `--limit` seconds is killed and counted as a hang.
+The parent loads the CLI and everything its commands import lazily (typer, lark and the
+grammar, the compiler, the runtime, matplotlib with the Agg backend, pygls and the language
+server, the campaign runner) and builds the CLI's click command once, then forks *batch*
+children. A child runs up to `--batch` inputs in sequence: it writes an input's files
+(`benchmarks/fuzz_inputs.py`), runs its calls through the CLI's own entry point
+`cosmop_lang.cli.main` in-process (stdout and stderr sent to files at the descriptor level),
+or drives its document through a real `cosmopc lsp` forked from it (`benchmarks/fuzz_lsp.py`),
+judges every call and reports to the parent over a pipe: "started SEED", then the report.
 
-Inputs, from one `random.Random(seed)` each (seeds SEED, SEED+1, ...):
+The parent is the watchdog: an input still running `--limit` seconds after it started is a
+hang; its child's process group (its solvers and its language server too) is killed and a new
+child goes on with the next seed. A child that dies mid-input has the crash attributed to that
+input. A child that leaves a thread behind after an input (a stopped run that did not stop) is
+replaced, and the input is named in the figures.
 
-- `valid`     a random well-typed spec of the whole core (tests/strategies.py), with a bound;
-              check, compile and solve (solve at a small bound, a short --timeout)
-- `mutant`    one to three edits of such a spec, or of the Clean Up task; check, compile, solve
-- `soup`      token soup and random bytes; check, compile
-- `scene`     a mutated Clean Up scene; check --scene, then plot --plan with the good plan
-- `plan`      a mutated Clean Up plan; run --plan (sometimes with people), plot --plan
-- `run`       the first 1-4 steps of the good plan, run among 0-2 people with a random seed
+A call's problems (contract of tests/test_fuzz.py, for every command): an uncaught exception,
+Python traceback text on stdout or stderr, exit 4 (split into certification failures and
+internal errors), an exit code outside the command's table, exit 2 without a `FILE:LINE:COL:
+error:` or `FILE: error:` first line naming an input (or, for configs, a file of the input's
+folder), `fmt --check` finding work right after `fmt` (not idempotent); for the language server
+see `fuzz_lsp`. Each failing input is regenerated into `--repro DIR/seed-N/` with `calls.json`
+(the argv, the problems); `--replay N` runs one seed in this process and prints every call.
 
-`--out FILE` writes the figures as JSON: inputs and calls per kind, the exit-code histogram per
-command, tracebacks, exit 4s, contract violations, hangs, and the first failures with their seeds.
+`--out FILE` writes the figures as JSON: inputs per kind, calls per command, exit-code
+histograms, LSP request outcomes, tracebacks, exit 4s, hangs, crashes, seconds per command.
 """
 
 from __future__ import annotations
@@ -30,100 +35,30 @@ import json
 import os
 import random
 import select
+import shutil
 import signal
 import sys
 import tempfile
+import threading
 import time
 from collections import Counter, defaultdict
-from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
+if __package__ in (None, ""):  # `python benchmarks/fuzz_cli.py`
+    sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+from fuzz_inputs import CLEANUP, MIX, Call, generators, kind_of, make_input  # noqa: E402
+
 ROOT = Path(__file__).resolve().parent.parent
-TESTS = ROOT / "tests"
-CLEANUP = ROOT / "examples" / "cleanup"
-#: the share of each kind of input (per 100)
-MIX = (("valid", 40), ("mutant", 25), ("soup", 10), ("scene", 10), ("plan", 12), ("run", 3))
-#: exit codes each command may end with
+STDLIB = ROOT / "stdlib"
+#: exit codes each command may end with (4 is judged on its own)
 EXIT_CODES = {"check": {0, 2, 3}, "compile": {0, 2, 3}, "solve": {0, 1, 2, 3},
-              "plot": {0, 1, 2, 3}, "run": {0, 1, 2, 3, 5}}
-SOLVER_TIMEOUT = "5"
-
-
-def _load_generators() -> Any:
-    """The generators of tests/test_fuzz.py and tests/strategies.py (which need the test extras)."""
-    if str(TESTS) not in sys.path:
-        sys.path.insert(0, str(TESTS))
-    import strategies
-    import test_fuzz
-
-    return strategies, test_fuzz
-
-
-# ---------------------------------------------------------------------------------------------
-# inputs
-
-
-def make_input(seed: int, folder: Path, good_plan: dict[str, Any], kind: str | None = None
-               ) -> tuple[str, list[list[str]]]:
-    """Write the files of input `seed` into `folder`: its kind (drawn by `MIX` unless given)
-    and its calls (argv lists)."""
-    strategies, tf = _load_generators()
-    rng = random.Random(seed)
-    roll = rng.randrange(100)
-    kind = kind or next(name for name, upto in _cumulative() if roll < upto)
-    spec = folder / "input.cltl"
-    task, scene = str(CLEANUP / "task.cltl"), str(CLEANUP / "scene.toml")
-    if kind in ("valid", "mutant", "soup"):
-        k = rng.randint(0, 4)
-        if kind == "soup":
-            data = tf.random_bytes(rng) if rng.random() < 0.3 else tf.token_soup(rng).encode(
-                "utf-8", "surrogatepass")
-        else:
-            if kind == "mutant" and rng.random() < 0.2:
-                text = (CLEANUP / "task.cltl").read_text(encoding="utf-8")
-            else:
-                text = strategies.random_core_spec(rng.randrange(2**32), rng.randint(2, 4)).text
-            if kind == "mutant":
-                text = tf.mutate_text(text, rng)
-            data = text.encode("utf-8", "surrogatepass")
-        spec.write_bytes(data)
-        extra = ["--scene", scene] if kind == "mutant" and b"scene" in data else []
-        calls = [["check", str(spec), *extra], ["compile", str(spec), "-k", str(k), *extra]]
-        if kind != "soup":
-            calls.append(["solve", str(spec), "-k", str(k), "--timeout", SOLVER_TIMEOUT, *extra])
-        return kind, calls
-    plan_path = folder / "plan.json"
-    if kind == "scene":
-        ext, data = tf.random_scene_file(rng)
-        scene_path = folder / f"scene{ext}"
-        scene_path.write_bytes(data)
-        plan_path.write_text(json.dumps(good_plan))
-        return kind, [["check", task, "--scene", str(scene_path)],
-                      ["plot", task, "--scene", str(scene_path), "--plan", str(plan_path),
-                       "-o", str(folder / "out.png")]]
-    if kind == "plan":
-        plan_path.write_bytes(tf.random_plan_file(rng, good_plan))
-        humans = str(rng.choice((0, 0, 1, 2)))
-        return kind, [["run", task, "--scene", scene, "--plan", str(plan_path), "--humans",
-                       humans, "--seed", str(rng.randrange(1000)), "--log",
-                       str(folder / "log.json")],
-                      ["plot", task, "--scene", scene, "--plan", str(plan_path), "-o",
-                       str(folder / "out.svg")]]
-    # the first steps of the good plan (a whole run among people takes ~10 s)
-    first = dict(good_plan, plan=good_plan["plan"][: rng.randint(1, 4)])
-    plan_path.write_text(json.dumps(first))
-    picture = ["--plot", str(folder / "run.png")] if rng.random() < 0.3 else []
-    return kind, [["run", task, "--scene", scene, "--plan", str(plan_path), "--humans",
-                   str(rng.randint(0, 2)), "--seed", str(rng.randrange(10**6)), *picture]]
-
-
-def _cumulative() -> list[tuple[str, int]]:
-    out, total = [], 0
-    for kind, share in MIX:
-        total += share
-        out.append((kind, total))
-    return out
+              "plot": {0, 1, 2, 3}, "run": {0, 1, 2, 3, 5}, "fmt": {0, 1, 2},
+              "campaign": {0, 2, 3, 5}, "sweep": {0, 2, 3}, "verify": {0, 1, 2, 3}}
+#: the words of a certification failure (an exit 4 that is the certifier's finding)
+CERTIFICATION = ("certif", "verification failed", "does not satisfy")
 
 
 # ---------------------------------------------------------------------------------------------
@@ -131,7 +66,7 @@ def _cumulative() -> list[tuple[str, int]]:
 
 
 def run_call(argv: list[str], folder: Path) -> dict[str, Any]:
-    """`cosmopc ARGV` through the CLI's `main`, stdout and stderr captured at the fd level."""
+    """`cosmopc ARGV` through `cosmop_lang.cli.main`, stdout and stderr captured at the fd level."""
     from cosmop_lang.cli import main
 
     out_path, err_path = folder / "stdout", folder / "stderr"
@@ -166,43 +101,183 @@ def run_call(argv: list[str], folder: Path) -> dict[str, Any]:
             "stderr": err_path.read_bytes().decode("utf-8", "replace")}
 
 
-def judge(call: dict[str, Any]) -> str | None:
-    """What is wrong with a call (None: nothing), by the contract of tests/test_fuzz.py."""
-    _, tf = _load_generators()
-    command = call["argv"][0]
-    code = call["code"]
+def judge(call: Call, result: dict[str, Any], folder: Path) -> str | None:
+    """What is wrong with a call (None: nothing)."""
+    code = result["code"]
     if not isinstance(code, int):
-        return f"{code}"
-    if "Traceback" in call["stderr"] or "Traceback" in call["stdout"]:
+        return f"uncaught: {code}"
+    if "Traceback (most recent call last)" in result["stderr"] + result["stdout"]:
         return "traceback"
     if code == 4:
-        return "exit 4"
-    if code not in EXIT_CODES[command]:
-        return f"exit {code} is not in the table of {command}"
+        words = result["stderr"].lower()
+        if any(w in words for w in CERTIFICATION) and "internal error" not in words:
+            return "exit 4 (certification)"
+        return "exit 4 (internal)"
+    if code not in EXIT_CODES[call.command]:
+        return f"exit {code} is not in the table of {call.command}"
     if code != 2:
         return None
-    files = [Path(a) for a in call["argv"][1:] if "/" in a]
-    result = tf.Call(call["argv"], code, call["stdout"], call["stderr"])
-    try:
-        tf.assert_well_behaved(result, "check", files)  # (the located-error part of it)
-    except AssertionError as e:
-        return f"exit 2 message: {str(e).splitlines()[0][:300]}"
+    return _located(call, result["stderr"], folder)
+
+
+def _located(call: Call, stderr: str, folder: Path) -> str | None:
+    """The first line of an exit 2: `FILE:LINE:COL: error:` (inside FILE) or `FILE: error:`."""
+    import re
+
+    _, tf = generators()
+    first = stderr.splitlines()[0] if stderr else ""
+    located = tf.LOCATED.match(first)
+    match = located or tf.WHOLE_FILE.match(first)
+    if not match:
+        return f"exit 2 message: not `FILE:LINE:COL: error:` or `FILE: error:`: {first[:200]}"
+    named = Path(match["file"])
+    if call.folder_errors:
+        ok = folder.resolve() in named.resolve().parents or named.resolve() == folder.resolve()
+    else:
+        ok = str(named) in call.files
+    if not ok and named.resolve().parent != STDLIB.resolve():
+        return f"exit 2 message: names {named}, not an input: {first[:200]}"
+    if located:
+        text = tf._read_text(named)
+        if text is None:
+            return f"exit 2 message: a located error in an unreadable file: {first[:200]}"
+        lines = re.split(r"\r\n|\r|\n", text)
+        line, col = int(located["line"]), int(located["col"])
+        if not 1 <= line <= len(lines):
+            return f"exit 2 message: line {line} outside the file: {first[:200]}"
+        if not 1 <= col <= len(lines[line - 1]) + 1:
+            return f"exit 2 message: column {col} outside line {line}: {first[:200]}"
     return None
 
 
-def child(seed: int, folder: Path, good_plan: dict[str, Any], answer: int,
-          kind: str | None = None) -> None:
-    """The body of the forked child: one input, all its calls; results written to `answer`."""
-    for item in folder.iterdir():
-        with contextlib.suppress(OSError):
-            item.unlink()
-    kind, calls = make_input(seed, folder, good_plan, kind)
-    results = []
-    for argv in calls:
-        call = run_call(argv, folder)
-        results.append({"command": argv[0], "code": call["code"], "problem": judge(call),
-                        "stderr": call["stderr"][-400:]})
-    os.write(answer, json.dumps({"kind": kind, "calls": results}).encode())
+# ---------------------------------------------------------------------------------------------
+# one input, in the child
+
+
+class Child:
+    """The state of one batch child: its folder, the good plan, its language server."""
+
+    def __init__(self, folder: Path, context: dict[str, Any]) -> None:
+        self.folder = folder
+        self.context = context
+        self.lsp_folder = folder / "lsp"
+        self.lsp_folder.mkdir(exist_ok=True)
+        self.server: Any = None
+        self.replace = False  # after this input, a fresh child
+
+    def clear(self) -> None:
+        for item in self.folder.iterdir():
+            if item == self.lsp_folder:
+                continue
+            with contextlib.suppress(OSError):
+                if item.is_dir() and not item.is_symlink():
+                    shutil.rmtree(item)
+                else:
+                    item.unlink()
+
+    def run_input(self, seed: int, kind: str | None = None, verbose: bool = False
+                  ) -> dict[str, Any]:
+        self.clear()
+        item = make_input(seed, self.folder, self.context, kind)
+        calls: list[dict[str, Any]] = []
+        lsp_outcomes: Counter[str] = Counter()
+        previous: dict[str, Any] | None = None
+        for call in item.calls:
+            t0 = time.monotonic()
+            if call.session is not None:
+                problems = self._lsp(call, lsp_outcomes)
+                entry = {"command": "lsp", "code": "problem" if problems else "ok",
+                         "problems": problems, "stderr": ""}
+            else:
+                if call.after is not None and (previous is None
+                                               or str(previous["code"]) != call.after):
+                    continue  # (fmt --check only after a fmt that formatted)
+                result = run_call(call.argv, self.folder)
+                problem = judge(call, result, self.folder)
+                if problem is None and call.after is not None and result["code"] != 0:
+                    problem = f"{call.command} is not idempotent: --check after it exits " \
+                              f"{result['code']}"
+                entry = {"command": call.command, "code": result["code"],
+                         "problems": [problem] if problem else [],
+                         "stderr": result["stderr"][-600:]}
+                if verbose:
+                    print(f"$ cosmopc {' '.join(call.argv)}\n-> {result['code']}\n"
+                          f"{result['stdout'][-800:]}{result['stderr'][-1500:]}")
+                previous = result
+            entry["seconds"] = round(time.monotonic() - t0, 4)
+            calls.append(entry)
+        leftover = [t.name for t in threading.enumerate() if t is not threading.main_thread()]
+        if leftover:
+            self.replace = True
+        return {"seed": seed, "kind": item.kind, "calls": calls, "lsp": dict(lsp_outcomes),
+                "leftover_threads": leftover}
+
+    def _lsp(self, call: Call, outcomes: Counter[str]) -> list[str]:
+        from fuzz_lsp import LspServer, ServerGone, run_session
+
+        if self.server is None or not self.server.alive:
+            if self.server is not None:
+                self.server.close()
+            try:
+                self.server = LspServer(self.lsp_folder)
+            except ServerGone as e:
+                self.replace = True
+                return [f"lsp server did not start: {e}"]
+        assert call.session is not None
+        problems = run_session(self.server, call.session, outcomes)
+        if not self.server.alive or problems:
+            self.server.close()
+            self.server = None
+        return problems
+
+    def close(self) -> None:
+        if self.server is not None:
+            self.server.close()
+
+
+def batch_child(seeds: range, folder: Path, context: dict[str, Any], answer: int,
+                repro: Path | None) -> None:
+    """The body of a batch child: its inputs one after another, each reported on `answer`."""
+    log = os.open(folder.parent / f"{folder.name}.log", os.O_WRONLY | os.O_CREAT | os.O_APPEND,
+                  0o644)
+    os.dup2(log, 1)
+    os.dup2(log, 2)
+    os.close(log)
+    child = Child(folder, context)
+    try:
+        for seed in seeds:
+            _send(answer, {"started": seed})
+            report = child.run_input(seed)
+            if repro is not None and any(c["problems"] for c in report["calls"]):
+                save_reproducer(repro, seed, context,
+                                [p for c in report["calls"] for p in c["problems"]])
+            _send(answer, report)
+            if child.replace:
+                break
+    finally:
+        child.close()
+
+
+def _send(fd: int, message: dict[str, Any]) -> None:
+    data = (json.dumps(message) + "\n").encode()
+    while data:
+        data = data[os.write(fd, data):]
+
+
+def save_reproducer(repro: Path, seed: int, context: dict[str, Any], problems: list[str]
+                    ) -> Path:
+    """Regenerate input `seed` into REPRO/seed-N with calls.json (argv with paths there)."""
+    where = repro / f"seed-{seed}"
+    shutil.rmtree(where, ignore_errors=True)
+    where.mkdir(parents=True)
+    item = make_input(seed, where, context)
+    calls = [{"command": c.command, "argv": c.argv} if c.session is None else
+             {"command": "lsp", "document": c.session.text, "operations": c.session.operations}
+             for c in item.calls]
+    (where / "calls.json").write_text(json.dumps(
+        {"seed": seed, "kind": item.kind, "problems": problems, "calls": calls,
+         "replay": f"python -m benchmarks.fuzz_cli --replay {seed}"}, indent=1) + "\n")
+    return where
 
 
 # ---------------------------------------------------------------------------------------------
@@ -216,28 +291,46 @@ class Figures:
         self.inputs: Counter[str] = Counter()
         self.calls: Counter[str] = Counter()
         self.exits: defaultdict[str, Counter[str]] = defaultdict(Counter)
+        self.lsp: Counter[str] = Counter()
         self.problems: Counter[str] = Counter()
-        self.hangs = 0
         self.seconds: Counter[str] = Counter()
+        self.hangs: list[int] = []
+        self.crashes: list[int] = []
+        self.leftover_threads: list[int] = []
+        self.children = 0
         self.failures: list[dict[str, Any]] = []
 
-    def add(self, seed: int, report: dict[str, Any]) -> None:
+    def add(self, report: dict[str, Any]) -> None:
+        seed = report["seed"]
         self.inputs[report["kind"]] += 1
+        for key, n in report.get("lsp", {}).items():
+            self.lsp[key] += n
         for call in report["calls"]:
-            self.calls[call["command"]] += 1
-            self.exits[call["command"]][str(call["code"])] += 1
-            problem = call["problem"]
-            if problem is not None:
-                self.problems[problem.split(":")[0]] += 1
-                if len(self.failures) < 50:
-                    self.failures.append({"seed": seed, "command": call["command"],
-                                          "problem": problem, "stderr": call["stderr"]})
+            command = call["command"]
+            self.calls[command] += 1
+            self.exits[command][str(call["code"])] += 1
+            self.seconds[command] += call.get("seconds", 0)
+            for problem in call["problems"]:
+                self.problems[_problem_kind(problem)] += 1
+                self._failure({"seed": seed, "command": command, "problem": problem[:600],
+                               "stderr": call.get("stderr", "")})
+        if report.get("leftover_threads"):
+            self.leftover_threads.append(seed)
+            self._failure({"seed": seed, "problem": "a thread left behind: "
+                           + ", ".join(report["leftover_threads"])})
 
-    def hang(self, seed: int, kind: str) -> None:
-        self.hangs += 1
-        self.inputs[kind] += 1
-        if len(self.failures) < 50:
-            self.failures.append({"seed": seed, "problem": "hang"})
+    def _failure(self, entry: dict[str, Any]) -> None:
+        if len(self.failures) < 200:
+            self.failures.append(entry)
+
+    def lost(self, seed: int, what: str, detail: str) -> None:
+        """A hang or a crash: the input's kind from its seed, no calls counted."""
+        self.inputs[kind_of(seed)] += 1
+        (self.hangs if what == "hang" else self.crashes).append(seed)
+        self._failure({"seed": seed, "problem": f"{what}: {detail}"})
+
+    def bad(self) -> int:
+        return sum(self.problems.values()) + len(self.hangs) + len(self.crashes)
 
     def to_json(self, **extra: Any) -> dict[str, Any]:
         all_exits: Counter[str] = Counter()
@@ -249,26 +342,60 @@ class Figures:
                 "exits": dict(sorted(all_exits.items())),
                 "exits_by_command": {c: dict(sorted(v.items()))
                                      for c, v in sorted(self.exits.items())},
-                "tracebacks": self.problems["traceback"], "exit_4": self.problems["exit 4"],
-                "other_problems": {k: v for k, v in self.problems.items()
-                                   if k not in ("traceback", "exit 4")},
-                "hangs": self.hangs,
-                "seconds_by_kind": {k: round(v, 1) for k, v in sorted(self.seconds.items())},
+                "lsp_requests": dict(sorted(self.lsp.items())),
+                "tracebacks": self.problems["traceback"],
+                "exit_4_internal": self.problems["exit 4 (internal)"],
+                "exit_4_certification": self.problems["exit 4 (certification)"],
+                "other_problems": {k: v for k, v in sorted(self.problems.items())
+                                   if k not in ("traceback", "exit 4 (internal)",
+                                                "exit 4 (certification)")},
+                "hangs": len(self.hangs), "hang_seeds": self.hangs[:50],
+                "crashes": len(self.crashes), "crash_seeds": self.crashes[:50],
+                "leftover_thread_inputs": len(self.leftover_threads),
+                "leftover_thread_seeds": self.leftover_threads[:50],
+                "children": self.children,
+                "seconds_by_command": {k: round(v, 1) for k, v in sorted(self.seconds.items())},
                 "failures": self.failures, **extra}
 
 
+def _problem_kind(problem: str) -> str:
+    for prefix in ("traceback", "exit 4 (internal)", "exit 4 (certification)", "uncaught",
+                   "exit 2 message", "lsp internal error diagnostic", "lsp internal error",
+                   "lsp hang", "lsp server died", "lsp formatting", "fmt is not idempotent"):
+        if problem.startswith(prefix):
+            return prefix
+    return problem.split(":")[0][:80]
+
+
 def preload() -> dict[str, Any]:
-    """Import (and warm up) what every child needs, and solve the Clean Up plan once."""
+    """Import what every command needs, build the CLI's click command once, and solve the
+    Clean Up plan (with the clearance `run` plans with, so `run --plan` does not solve again)."""
     os.environ.setdefault("MPLBACKEND", "Agg")
+    os.environ.pop("COSMOP_DEBUG", None)
     import matplotlib
 
     matplotlib.use("Agg")
-    import matplotlib.pyplot
+    import matplotlib.pyplot  # noqa: F401
+    import typer.main
 
-    _load_generators()
+    generators()
+    import cosmop_lang.campaign.commands  # noqa: F401
     import cosmop_lang.cli
+    import cosmop_lang.format.files  # noqa: F401
+    import cosmop_lang.report.plot  # noqa: F401
+    import cosmop_lang.run  # noqa: F401
+    import cosmop_lang.runtime  # noqa: F401
     from cosmop_lang.compiler import load_program
-    from cosmop_lang.runtime import load_plan  # noqa: F401
+
+    with contextlib.suppress(ImportError):
+        import cosmop_lang.lsp.server  # noqa: F401
+    with contextlib.suppress(ImportError):
+        import distributed  # noqa: F401
+    # typer builds the click command from the app's functions on every call (~20 ms, most of
+    # a `check`): the one command, built once, serves every call of every child
+    built = typer.main.get_command(cosmop_lang.cli.app)
+    original = typer.main.get_command
+    typer.main.get_command = lambda app: built if app is cosmop_lang.cli.app else original(app)
 
     load_program("var p: bool\nspec F p\n")  # the grammar, parsed once for every child
     with tempfile.TemporaryDirectory() as folder:
@@ -278,7 +405,8 @@ def preload() -> dict[str, Any]:
             code = 1
             try:
                 sys.argv = ["cosmopc", "solve", str(CLEANUP / "task.cltl"), "--scene",
-                            str(CLEANUP / "scene.toml"), "--plan-out", str(plan)]
+                            str(CLEANUP / "scene.toml"), "--const", "clearance=100",
+                            "--plan-out", str(plan)]
                 with open(os.devnull, "w") as quiet, contextlib.redirect_stdout(quiet):
                     cosmop_lang.cli.main()
             except SystemExit as e:
@@ -288,91 +416,143 @@ def preload() -> dict[str, Any]:
         _, status = os.waitpid(pid, 0)
         if os.waitstatus_to_exitcode(status) != 0:
             raise SystemExit("cannot solve the Clean Up example for its plan")
-        return json.loads(plan.read_text(encoding="utf-8"))
+        return {"plan": json.loads(plan.read_text(encoding="utf-8"))}
 
 
-def run_one(seed: int, folder: Path, good_plan: dict[str, Any], limit: float,
-            kind: str | None = None) -> dict[str, Any] | None:
-    """Fork, run input `seed` in the child; its report, or None if it hung past `limit`."""
+def _start_child(seeds: range, folder: Path, context: dict[str, Any], repro: Path | None
+                 ) -> tuple[int, int]:
     read, write = os.pipe()
+    sys.stdout.flush()
+    sys.stderr.flush()
     pid = os.fork()
     if pid == 0:
         os.close(read)
-        os.setpgid(0, 0)  # its own group: a hang is killed with its solvers
+        os.setpgid(0, 0)  # its own group: a hang is killed with its solvers and its server
         code = 0
         try:
             signal.signal(signal.SIGINT, signal.SIG_DFL)
-            child(seed, folder, good_plan, write, kind)
-        except BaseException:  # noqa: BLE001 - reported as a crash of the harness
+            batch_child(seeds, folder, context, write, repro)
+        except BaseException:  # noqa: BLE001 - a crash of the harness, reported by the parent
             import traceback
 
-            os.write(write, json.dumps({"kind": "harness",
-                                        "calls": [{"command": "harness", "code": "raised",
-                                                   "problem": "harness: "
-                                                   + traceback.format_exc()[-300:],
-                                                   "stderr": ""}]}).encode())
+            traceback.print_exc()
             code = 1
         finally:
             os._exit(code)
     os.close(write)
-    chunks: list[bytes] = []
-    deadline = time.monotonic() + limit
-    hung = False
-    while True:
-        left = deadline - time.monotonic()
-        if left <= 0:
-            hung = True
-            break
-        ready, _, _ = select.select([read], [], [], min(left, 1.0))
-        if ready:
-            data = os.read(read, 1 << 16)
-            if not data:
-                break
-            chunks.append(data)
-    os.close(read)
-    if hung:
-        with contextlib.suppress(ProcessLookupError):
-            os.killpg(pid, signal.SIGKILL)
-    os.waitpid(pid, 0)
-    if hung:
-        return None
-    try:
-        return json.loads(b"".join(chunks))
-    except ValueError:
-        return {"kind": "harness", "calls": [{"command": "harness", "code": "died",
-                                              "problem": "harness: the child died without a "
-                                              "report", "stderr": ""}]}
+    return pid, read
 
 
-def fuzz(inputs: int, seed: int = 0, limit: float = 60.0,
-         progress: Callable[[int, Figures], None] | None = None,
-         max_seconds: float | None = None, every_kind: bool = False
-         ) -> tuple[Figures, dict[str, Any]]:
-    """Run `inputs` inputs (seeds seed..seed+inputs-1); stop early after `max_seconds`.
-    `every_kind` takes the kinds of `MIX` in turn instead of drawing them (for small samples)."""
+def fuzz(inputs: int, seed: int = 0, limit: float = 60.0, batch: int = 500,
+         max_seconds: float | None = None, repro: Path | None = None, every: int = 0,
+         out: Path | None = None) -> tuple[Figures, dict[str, Any]]:
+    """Run the inputs of seeds seed..seed+inputs-1 (stop early after `max_seconds`)."""
     started = time.monotonic()
-    good_plan = preload()
+    context = preload()
     figures = Figures()
+    end = seed + inputs
+    next_seed = seed
     done = 0
     with tempfile.TemporaryDirectory(prefix="cosmop-fuzz-") as tmp:
-        folder = Path(tmp)
-        for s in range(seed, seed + inputs):
-            kind = MIX[(s - seed) % len(MIX)][0] if every_kind else None
-            t0 = time.monotonic()
-            report = run_one(s, folder, good_plan, limit, kind)
-            figures.seconds[report["kind"] if report else "?"] += time.monotonic() - t0
-            if report is None:
-                figures.hang(s, "?")
-            else:
-                figures.add(s, report)
-            done += 1
-            if progress is not None:
-                progress(done, figures)
+        folder = Path(tmp) / "work"
+        while next_seed < end:
             if max_seconds is not None and time.monotonic() - started > max_seconds:
                 break
+            folder.mkdir(exist_ok=True)
+            seeds = range(next_seed, min(end, next_seed + batch))
+            pid, read = _start_child(seeds, folder, context, repro)
+            figures.children += 1
+            current: int | None = None
+            since = time.monotonic()
+            buffer = b""
+            killed = None
+            while True:
+                left = since + limit - time.monotonic()
+                if current is not None and left <= 0:
+                    killed = "hang"
+                    break
+                ready, _, _ = select.select([read], [], [], max(0.01, min(left, 1.0)))
+                if not ready:
+                    continue
+                data = os.read(read, 1 << 16)
+                if not data:
+                    break
+                buffer += data
+                while b"\n" in buffer:
+                    line, _, buffer = buffer.partition(b"\n")
+                    message = json.loads(line)
+                    if "started" in message:
+                        current, since = message["started"], time.monotonic()
+                    else:
+                        figures.add(message)
+                        next_seed = message["seed"] + 1
+                        current = None
+                        done += 1
+                        if every and done % every == 0:
+                            _progress(figures, done, started, out)
+            if killed:
+                with contextlib.suppress(ProcessLookupError):
+                    os.killpg(pid, signal.SIGKILL)
+            os.close(read)
+            _, status = os.waitpid(pid, 0)
+            with contextlib.suppress(ProcessLookupError):
+                os.killpg(pid, signal.SIGKILL)  # (anything of it still running)
+            if current is not None:
+                if killed:
+                    detail = f"still running after {limit} s"
+                else:
+                    detail = f"the child died ({_status(status)}); its log: " + \
+                        _tail(folder.parent / "work.log")
+                figures.lost(current, killed or "crash", detail)
+                if repro is not None:
+                    save_reproducer(repro, current, context, [f"{killed or 'crash'}: {detail}"])
+                next_seed = current + 1
+                done += 1
+            elif status != 0:
+                figures.crashes.append(next_seed)
+                figures._failure({"seed": next_seed, "problem": "the child ended between "
+                                  f"inputs ({_status(status)}): "
+                                  + _tail(folder.parent / "work.log")})
+            shutil.rmtree(folder, ignore_errors=True)
     wall = time.monotonic() - started
     return figures, {"seed": seed, "requested": inputs, "completed": done,
-                     "wall_s": round(wall, 1), "limit_s": limit}
+                     "wall_s": round(wall, 1), "limit_s": limit, "batch": batch,
+                     "inputs_per_s": round(done / wall, 2) if wall else None}
+
+
+def _status(status: int) -> str:
+    if os.WIFSIGNALED(status):
+        return f"signal {signal.Signals(os.WTERMSIG(status)).name}"
+    return f"exit {os.waitstatus_to_exitcode(status)}"
+
+
+def _tail(path: Path) -> str:
+    try:
+        return path.read_bytes()[-600:].decode("utf-8", "replace")
+    except OSError:
+        return ""
+
+
+def _progress(figures: Figures, done: int, started: float, out: Path | None) -> None:
+    wall = time.monotonic() - started
+    sys.stderr.write(f"{done} inputs in {wall:.0f} s ({done / wall:.1f}/s), "
+                     f"{sum(figures.calls.values())} calls, problems {dict(figures.problems)}, "
+                     f"hangs {len(figures.hangs)}, crashes {len(figures.crashes)}\n")
+    if out is not None:
+        _write(out, figures.to_json(completed=done, partial=True, wall_s=round(wall, 1)))
+
+
+def replay(seed: int, kind: str | None) -> int:
+    """One input in this process, every call printed."""
+    context = preload()
+    with tempfile.TemporaryDirectory(prefix="cosmop-replay-") as tmp:
+        child = Child(Path(tmp), context)
+        try:
+            report = child.run_input(seed, kind, verbose=True)
+        finally:
+            child.close()
+    print(json.dumps(report, indent=1))
+    return 1 if any(c["problems"] for c in report["calls"]) else 0
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -381,34 +561,32 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--inputs", "-n", type=int, default=1000)
     parser.add_argument("--seed", type=int, default=0, help="first seed")
     parser.add_argument("--limit", type=float, default=60.0, help="seconds per input")
+    parser.add_argument("--batch", type=int, default=500, help="inputs per forked child")
     parser.add_argument("--max-seconds", type=float, default=None,
                         help="stop after this long (the figures say how many were completed)")
     parser.add_argument("--out", type=Path, default=None, help="write the figures here (JSON)")
+    parser.add_argument("--repro", type=Path, default=None,
+                        help="save each failing input here (seed-N/ with calls.json)")
     parser.add_argument("--every", type=int, default=0, help="print progress every N inputs")
-    parser.add_argument("--every-kind", action="store_true",
-                        help="take the kinds of input in turn (a small sample sees them all)")
+    parser.add_argument("--replay", type=int, default=None, metavar="SEED",
+                        help="run one input here, printing every call")
+    parser.add_argument("--kind", choices=[k for k, _ in MIX], default=None,
+                        help="with --replay: generate this kind from the seed")
     args = parser.parse_args(argv)
-
-    def progress(done: int, figures: Figures) -> None:
-        if args.every and done % args.every == 0:
-            sys.stderr.write(f"{done} inputs, {sum(figures.calls.values())} calls, "
-                             f"problems {dict(figures.problems)}, hangs {figures.hangs}\n")
-            if args.out is not None:
-                _write(args.out, figures.to_json(completed=done, partial=True))
-
-    figures, meta = fuzz(args.inputs, args.seed, args.limit, progress, args.max_seconds,
-                         args.every_kind)
-    try:
+    if args.replay is not None:
+        return replay(args.replay, args.kind)
+    figures, meta = fuzz(args.inputs, args.seed, args.limit, args.batch, args.max_seconds,
+                         args.repro, args.every, args.out)
+    with contextlib.suppress(OSError):
         meta["loadavg_end"] = [round(x, 2) for x in os.getloadavg()]
-    except OSError:
-        pass
-    meta["command"] = " ".join(["python -m benchmarks.fuzz_cli", *(argv or sys.argv[1:])])
+    meta["command"] = " ".join(["python -m benchmarks.fuzz_cli",
+                                *(sys.argv[1:] if argv is None else argv)])
     doc = figures.to_json(**meta)
     if args.out is not None:
         _write(args.out, doc)
-    print(json.dumps({k: v for k, v in doc.items() if k != "failures"}, indent=1))
-    bad = doc["tracebacks"] + doc["exit_4"] + doc["hangs"] + sum(doc["other_problems"].values())
-    return 1 if bad else 0
+    with contextlib.suppress(BrokenPipeError):
+        print(json.dumps({k: v for k, v in doc.items() if k != "failures"}, indent=1))
+    return 1 if figures.bad() else 0
 
 
 def _write(path: Path, doc: dict[str, Any]) -> None:
@@ -418,4 +596,5 @@ def _write(path: Path, doc: dict[str, Any]) -> None:
 
 
 if __name__ == "__main__":
+    random.seed(0)
     sys.exit(main())
