@@ -125,7 +125,13 @@ def _located(call: Call, stderr: str, folder: Path) -> str | None:
     import re
 
     _, tf = generators()
-    first = stderr.splitlines()[0] if stderr else ""
+    lines = stderr.splitlines()
+    if call.folder_errors:  # (a campaign reports its progress on stderr first)
+        lines = [x for x in lines if tf.LOCATED.match(x) or tf.WHOLE_FILE.match(x)
+                 or x.startswith("error: --")] or lines
+    first = lines[0] if lines else ""
+    if re.match(r"error: --[a-z]", first):
+        return None  # a bad flag value is named by its flag
     located = tf.LOCATED.match(first)
     match = located or tf.WHOLE_FILE.match(first)
     if not match:
@@ -177,6 +183,7 @@ class Child:
 
     def run_input(self, seed: int, kind: str | None = None, verbose: bool = False
                   ) -> dict[str, Any]:
+        started = time.monotonic()
         self.clear()
         item = make_input(seed, self.folder, self.context, kind)
         calls: list[dict[str, Any]] = []
@@ -210,7 +217,8 @@ class Child:
         if leftover:
             self.replace = True
         return {"seed": seed, "kind": item.kind, "calls": calls, "lsp": dict(lsp_outcomes),
-                "leftover_threads": leftover}
+                "leftover_threads": leftover,
+                "seconds": round(time.monotonic() - started, 4)}
 
     def _lsp(self, call: Call, outcomes: Counter[str]) -> list[str]:
         from fuzz_lsp import LspServer, ServerGone, run_session
@@ -236,8 +244,10 @@ class Child:
 
 
 def batch_child(seeds: range, folder: Path, context: dict[str, Any], answer: int,
-                repro: Path | None) -> None:
-    """The body of a batch child: its inputs one after another, each reported on `answer`."""
+                repro: Path | None, kind: str | None = None, first: int = 0,
+                stop_at: float | None = None) -> None:
+    """The body of a batch child: its inputs one after another, each reported on `answer`;
+    no input is started after `stop_at` (a `time.time()`)."""
     log = os.open(folder.parent / f"{folder.name}.log", os.O_WRONLY | os.O_CREAT | os.O_APPEND,
                   0o644)
     os.dup2(log, 1)
@@ -246,16 +256,26 @@ def batch_child(seeds: range, folder: Path, context: dict[str, Any], answer: int
     child = Child(folder, context)
     try:
         for seed in seeds:
+            if stop_at is not None and time.time() > stop_at:
+                break
             _send(answer, {"started": seed})
-            report = child.run_input(seed)
+            this = _kind(kind, seed, first)
+            report = child.run_input(seed, this)
             if repro is not None and any(c["problems"] for c in report["calls"]):
                 save_reproducer(repro, seed, context,
-                                [p for c in report["calls"] for p in c["problems"]])
+                                [p for c in report["calls"] for p in c["problems"]], this)
             _send(answer, report)
             if child.replace:
                 break
     finally:
         child.close()
+
+
+def _kind(kind: str | None, seed: int, first: int) -> str | None:
+    """The kind of input `seed`: `kind`; with kind "each", the kinds of MIX in turn."""
+    if kind == "each":
+        return MIX[(seed - first) % len(MIX)][0]
+    return kind
 
 
 def _send(fd: int, message: dict[str, Any]) -> None:
@@ -264,19 +284,19 @@ def _send(fd: int, message: dict[str, Any]) -> None:
         data = data[os.write(fd, data):]
 
 
-def save_reproducer(repro: Path, seed: int, context: dict[str, Any], problems: list[str]
-                    ) -> Path:
+def save_reproducer(repro: Path, seed: int, context: dict[str, Any], problems: list[str],
+                    kind: str | None = None) -> Path:
     """Regenerate input `seed` into REPRO/seed-N with calls.json (argv with paths there)."""
     where = repro / f"seed-{seed}"
     shutil.rmtree(where, ignore_errors=True)
     where.mkdir(parents=True)
-    item = make_input(seed, where, context)
+    item = make_input(seed, where, context, kind)
     calls = [{"command": c.command, "argv": c.argv} if c.session is None else
              {"command": "lsp", "document": c.session.text, "operations": c.session.operations}
              for c in item.calls]
     (where / "calls.json").write_text(json.dumps(
         {"seed": seed, "kind": item.kind, "problems": problems, "calls": calls,
-         "replay": f"python -m benchmarks.fuzz_cli --replay {seed}"}, indent=1) + "\n")
+         "replay": f"python -m benchmarks.fuzz_cli --replay {seed} --kind {item.kind}"}, indent=1) + "\n")
     return where
 
 
@@ -294,6 +314,7 @@ class Figures:
         self.lsp: Counter[str] = Counter()
         self.problems: Counter[str] = Counter()
         self.seconds: Counter[str] = Counter()
+        self.kind_seconds: Counter[str] = Counter()
         self.hangs: list[int] = []
         self.crashes: list[int] = []
         self.leftover_threads: list[int] = []
@@ -303,6 +324,7 @@ class Figures:
     def add(self, report: dict[str, Any]) -> None:
         seed = report["seed"]
         self.inputs[report["kind"]] += 1
+        self.kind_seconds[report["kind"]] += report.get("seconds", 0)
         for key, n in report.get("lsp", {}).items():
             self.lsp[key] += n
         for call in report["calls"]:
@@ -323,9 +345,9 @@ class Figures:
         if len(self.failures) < 200:
             self.failures.append(entry)
 
-    def lost(self, seed: int, what: str, detail: str) -> None:
+    def lost(self, seed: int, what: str, detail: str, kind: str | None = None) -> None:
         """A hang or a crash: the input's kind from its seed, no calls counted."""
-        self.inputs[kind_of(seed)] += 1
+        self.inputs[kind or kind_of(seed)] += 1
         (self.hangs if what == "hang" else self.crashes).append(seed)
         self._failure({"seed": seed, "problem": f"{what}: {detail}"})
 
@@ -355,6 +377,7 @@ class Figures:
                 "leftover_thread_seeds": self.leftover_threads[:50],
                 "children": self.children,
                 "seconds_by_command": {k: round(v, 1) for k, v in sorted(self.seconds.items())},
+                "seconds_by_kind": {k: round(v, 1) for k, v in sorted(self.kind_seconds.items())},
                 "failures": self.failures, **extra}
 
 
@@ -419,8 +442,8 @@ def preload() -> dict[str, Any]:
         return {"plan": json.loads(plan.read_text(encoding="utf-8"))}
 
 
-def _start_child(seeds: range, folder: Path, context: dict[str, Any], repro: Path | None
-                 ) -> tuple[int, int]:
+def _start_child(seeds: range, folder: Path, context: dict[str, Any], repro: Path | None,
+                 kind: str | None, first: int, stop_at: float | None) -> tuple[int, int]:
     read, write = os.pipe()
     sys.stdout.flush()
     sys.stderr.flush()
@@ -431,7 +454,7 @@ def _start_child(seeds: range, folder: Path, context: dict[str, Any], repro: Pat
         code = 0
         try:
             signal.signal(signal.SIGINT, signal.SIG_DFL)
-            batch_child(seeds, folder, context, write, repro)
+            batch_child(seeds, folder, context, write, repro, kind, first, stop_at)
         except BaseException:  # noqa: BLE001 - a crash of the harness, reported by the parent
             import traceback
 
@@ -445,22 +468,24 @@ def _start_child(seeds: range, folder: Path, context: dict[str, Any], repro: Pat
 
 def fuzz(inputs: int, seed: int = 0, limit: float = 60.0, batch: int = 500,
          max_seconds: float | None = None, repro: Path | None = None, every: int = 0,
-         out: Path | None = None) -> tuple[Figures, dict[str, Any]]:
-    """Run the inputs of seeds seed..seed+inputs-1 (stop early after `max_seconds`)."""
+         out: Path | None = None, kind: str | None = None) -> tuple[Figures, dict[str, Any]]:
+    """Run the inputs of seeds seed..seed+inputs-1 (stop early after `max_seconds`); all of
+    one `kind` if given."""
     started = time.monotonic()
+    stop_at = None if max_seconds is None else time.time() + max_seconds
     context = preload()
     figures = Figures()
     end = seed + inputs
     next_seed = seed
     done = 0
-    with tempfile.TemporaryDirectory(prefix="cosmop-fuzz-") as tmp:
+    with tempfile.TemporaryDirectory(prefix="cosmop-fuzz-", dir=work_base()) as tmp:
         folder = Path(tmp) / "work"
         while next_seed < end:
             if max_seconds is not None and time.monotonic() - started > max_seconds:
                 break
             folder.mkdir(exist_ok=True)
             seeds = range(next_seed, min(end, next_seed + batch))
-            pid, read = _start_child(seeds, folder, context, repro)
+            pid, read = _start_child(seeds, folder, context, repro, kind, seed, stop_at)
             figures.children += 1
             current: int | None = None
             since = time.monotonic()
@@ -503,9 +528,11 @@ def fuzz(inputs: int, seed: int = 0, limit: float = 60.0, batch: int = 500,
                 else:
                     detail = f"the child died ({_status(status)}); its log: " + \
                         _tail(folder.parent / "work.log")
-                figures.lost(current, killed or "crash", detail)
+                this = _kind(kind, current, seed)
+                figures.lost(current, killed or "crash", detail, this)
                 if repro is not None:
-                    save_reproducer(repro, current, context, [f"{killed or 'crash'}: {detail}"])
+                    save_reproducer(repro, current, context, [f"{killed or 'crash'}: {detail}"],
+                                    this)
                 next_seed = current + 1
                 done += 1
             elif status != 0:
@@ -518,6 +545,14 @@ def fuzz(inputs: int, seed: int = 0, limit: float = 60.0, batch: int = 500,
     return figures, {"seed": seed, "requested": inputs, "completed": done,
                      "wall_s": round(wall, 1), "limit_s": limit, "batch": batch,
                      "inputs_per_s": round(done / wall, 2) if wall else None}
+
+
+def work_base() -> str | None:
+    """Where the inputs are written: a RAM file system if there is one. On ext4, opening a
+    file with truncation and closing it costs ~5 ms (the data is flushed at close,
+    `auto_da_alloc`): two per call for stdout and stderr, most of a cheap call."""
+    shm = Path("/dev/shm")
+    return str(shm) if shm.is_dir() and os.access(shm, os.W_OK) else None
 
 
 def _status(status: int) -> str:
@@ -545,7 +580,7 @@ def _progress(figures: Figures, done: int, started: float, out: Path | None) -> 
 def replay(seed: int, kind: str | None) -> int:
     """One input in this process, every call printed."""
     context = preload()
-    with tempfile.TemporaryDirectory(prefix="cosmop-replay-") as tmp:
+    with tempfile.TemporaryDirectory(prefix="cosmop-replay-", dir=work_base()) as tmp:
         child = Child(Path(tmp), context)
         try:
             report = child.run_input(seed, kind, verbose=True)
@@ -570,13 +605,14 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--every", type=int, default=0, help="print progress every N inputs")
     parser.add_argument("--replay", type=int, default=None, metavar="SEED",
                         help="run one input here, printing every call")
-    parser.add_argument("--kind", choices=[k for k, _ in MIX], default=None,
-                        help="with --replay: generate this kind from the seed")
+    parser.add_argument("--kind", choices=[*(k for k, _ in MIX), "each"], default=None,
+                        help="generate this kind of input from every seed (each: the kinds "
+                             "in turn, for a small sample that sees them all)")
     args = parser.parse_args(argv)
     if args.replay is not None:
-        return replay(args.replay, args.kind)
+        return replay(args.replay, None if args.kind == "each" else args.kind)
     figures, meta = fuzz(args.inputs, args.seed, args.limit, args.batch, args.max_seconds,
-                         args.repro, args.every, args.out)
+                         args.repro, args.every, args.out, args.kind)
     with contextlib.suppress(OSError):
         meta["loadavg_end"] = [round(x, 2) for x in os.getloadavg()]
     meta["command"] = " ".join(["python -m benchmarks.fuzz_cli",

@@ -9,7 +9,8 @@ Kinds (`MIX` gives their shares):
 
 - `valid`     a random well-typed spec (tests/strategies.py: the core, quantifiers, Booleans);
               check, compile, solve at a small bound (sometimes --bound auto, --format json,
-              --verify all, the other backend), fmt in place then fmt --check (idempotent)
+              --verify all, the other backend), fmt in place (sometimes then fmt --check: it
+              must find nothing to do, and fmt --diff)
 - `mutant`    one to three edits of such a spec or of the Clean Up task; the same calls
 - `soup`      token soup and random bytes; check, compile, fmt
 - `scene`     a mutated Clean Up scene; check --scene, plot --plan with the good plan
@@ -34,8 +35,8 @@ ROOT = Path(__file__).resolve().parent.parent
 TESTS = ROOT / "tests"
 CLEANUP = ROOT / "examples" / "cleanup"
 #: the share of each kind of input (per 1000): cheap kinds often, the costly ones less
-MIX = (("valid", 330), ("mutant", 230), ("soup", 110), ("scene", 60), ("plan", 60),
-       ("run", 10), ("lsp", 170), ("campaign", 30))
+MIX = (("valid", 380), ("mutant", 260), ("soup", 110), ("scene", 45), ("plan", 40),
+       ("run", 5), ("lsp", 150), ("campaign", 10))
 #: the solver's own limit on every solve (a hard mutant answers unknown instead of running on)
 SOLVER_TIMEOUT = "5"
 #: the run's limit on every call (`--timeout` is from reading the input to the answer)
@@ -168,8 +169,10 @@ def _spec_calls(rng: random.Random, folder: Path, data: bytes, scene: str | None
         calls.append(Call("solve", ["solve", str(spec), *options, *extra, "--timeout",
                                     SOLVER_TIMEOUT], files))
     calls.append(Call("fmt", ["fmt", str(copy_path)], [str(copy_path)]))
-    calls.append(Call("fmt", ["fmt", "--check", str(copy_path)], [str(copy_path)], after="0"))
-    if rng.random() < 0.2:
+    if rng.random() < 0.3:  # (formatting parses three times: the costliest call of a spec)
+        calls.append(Call("fmt", ["fmt", "--check", str(copy_path)], [str(copy_path)],
+                          after="0"))
+    if rng.random() < 0.1:
         calls.append(Call("fmt", ["fmt", "--diff", str(spec)], [str(spec)]))
     return calls
 
@@ -279,9 +282,22 @@ def _lsp(rng: random.Random, folder: Path, context: dict[str, Any]) -> list[Call
                                            tf.token_soup(rng, 4)))))
         else:
             method = rng.choice(_LSP_REQUESTS)
-            operations.append((method, (rng.randint(0, 12), rng.randint(0, 50))))
+            operations.append((method, _somewhere(rng, text)))
     operations.append(("textDocument/formatting", (0, 0)))
     return [Call("lsp", session=LspSession(f"doc{rng.randrange(10**9)}.cltl", text, operations))]
+
+
+def _somewhere(rng: random.Random, text: str) -> tuple[int, int]:
+    """A position for a request: mostly on a name of the text, else anywhere (even past it)."""
+    import re
+
+    names = [m.start() for m in re.finditer(r"[A-Za-z_][A-Za-z0-9_]*", text)]
+    if names and rng.random() < 0.7:
+        at = rng.choice(names) + rng.randint(0, 2)
+        line = text.count("\n", 0, at)
+        column = at - (text.rfind("\n", 0, at) + 1)
+        return line, len(text[at - column:at].encode("utf-16-le")) // 2
+    return rng.randint(0, 12), rng.randint(0, 50)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -294,7 +310,8 @@ def _campaign_base(rng: random.Random) -> tuple[str, dict[str, Any]]:
         campaign = {"seeds": rng.choice(("1", "1-2", [3])), "humans": rng.choice(([0], [1])),
                     "behaviours": [rng.choice(("mixed", "straight", "random", "crossing",
                                                "parked"))],
-                    "max_time": rng.choice((5, 20)), "replan": rng.random() < 0.5}
+                    "max_time": rng.choice((5, 20)), "replan": rng.random() < 0.5,
+                    "timeout": 5}
         data: dict[str, Any] = {"campaign": campaign, "scenes": [scene]}
         if rng.random() < 0.5:
             data["limits"] = [{"name": "slow", "v_max": 300}]

@@ -415,4 +415,9 @@ def test_a_task_that_fails_records_its_error_and_the_grid_goes_on(tmp_path, caps
     assert "cannot place 40 people" in failed["error"]["message"]
     assert ran["key"] == "crossing/h0/mixed/default/s1" and ran["completed"]
     assert code == 2
-    assert "**errors** (1): crossing/h40/mixed/default/s1" in capsys.readouterr().out
+    shown = capsys.readouterr()
+    assert "**errors** (1): crossing/h40/mixed/default/s1" in shown.out
+    # the exit 2 says what was wrong, in the `FILE: error:` form (found by benchmarks/fuzz_cli)
+    assert shown.err.splitlines()[-1] == (
+        f"{config}: error: crossing/h40/mixed/default/s1: cannot place 40 people in the free "
+        f"space of {tmp_path / 'scene.toml'}")

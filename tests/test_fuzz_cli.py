@@ -1,9 +1,11 @@
-"""A seeded sample of the fork-per-input fuzzer (`benchmarks/fuzz_cli.py`) in the default run.
+"""A seeded sample of the fuzzer of every command (`benchmarks/fuzz_cli.py`) in the default run.
 
-Six inputs, one of each kind (valid specs, mutants, token soup and bytes, mutated scenes,
-mutated plans, runs among people), through check, compile, solve, plot and run: none may print a
-traceback, exit 4, break the exit-code table or the error-line form, or hang past its limit.
-The long run (10^5 inputs) and its figures are in docs/testing.md.
+Sixteen inputs, two of each kind (valid specs, mutants, token soup and bytes, mutated scenes,
+mutated plans, runs among people, language-server sessions, mutated campaign and sweep
+configs), run by one batch child forked from the loaded fuzzer: none may print a traceback,
+exit 4, break the exit-code table or the error-line form, leave a thread behind, hang past its
+limit or take the language server down. The long run (10^5 inputs) and its figures are in
+docs/testing.md.
 """
 
 from __future__ import annotations
@@ -19,23 +21,48 @@ import pytest
 ROOT = Path(__file__).resolve().parent.parent
 
 pytest.importorskip("matplotlib")
+pytest.importorskip("pygls")
 
 
-def test_a_seeded_sample_of_the_fork_per_input_fuzzer(tmp_path: Path) -> None:
+def test_a_seeded_sample_of_the_fuzzer_of_every_command(tmp_path: Path) -> None:
     figures_path = tmp_path / "figures.json"
     env = dict(os.environ, PYTHONPATH=str(ROOT), MPLBACKEND="Agg")
     env.pop("COSMOP_DEBUG", None)
-    run = subprocess.run([sys.executable, "-m", "benchmarks.fuzz_cli", "--inputs", "6",
-                          "--seed", "0", "--every-kind", "--limit", "120", "--out",
-                          str(figures_path)], cwd=ROOT, env=env, capture_output=True, text=True,
-                         timeout=600, check=False)
+    run = subprocess.run([sys.executable, "-m", "benchmarks.fuzz_cli", "--inputs", "16",
+                          "--seed", "0", "--kind", "each", "--limit", "120", "--out",
+                          str(figures_path), "--repro", str(tmp_path / "repro")], cwd=ROOT,
+                         env=env, capture_output=True, text=True, timeout=600, check=False)
     figures = json.loads(figures_path.read_text())
-    assert (figures["tracebacks"], figures["exit_4"], figures["hangs"],
-            figures["other_problems"]) == (0, 0, 0, {}), figures["failures"]
+    assert (figures["tracebacks"], figures["exit_4_internal"], figures["exit_4_certification"],
+            figures["hangs"], figures["crashes"], figures["leftover_thread_inputs"],
+            figures["other_problems"]) == (0, 0, 0, 0, 0, 0, {}), figures["failures"]
     assert run.returncode == 0, run.stderr
-    assert figures["completed"] == 6
-    assert set(figures["inputs_by_kind"]) == {"valid", "mutant", "soup", "scene", "plan", "run"}
-    assert set(figures["calls_by_command"]) == {"check", "compile", "solve", "plot", "run"}
+    assert figures["completed"] == 16
+    assert figures["inputs_by_kind"] == {kind: 2 for kind in (
+        "valid", "mutant", "soup", "scene", "plan", "run", "lsp", "campaign")}
+    commands = set(figures["calls_by_command"])
+    assert {"check", "compile", "solve", "plot", "run", "fmt", "lsp"} <= commands, commands
+    assert commands & {"campaign", "sweep"}, commands
+    # the language server answered requests of the session (not only the formatting check)
+    assert sum(figures["lsp_requests"].values()) > 2, figures["lsp_requests"]
+    assert not (tmp_path / "repro").exists()
+
+
+def test_a_failing_input_is_saved_as_a_reproducer_with_its_calls(tmp_path: Path) -> None:
+    """`save_reproducer` regenerates the input from its seed alone: the same files, and argv
+    that point at them."""
+    sys.path.insert(0, str(ROOT / "benchmarks"))
+    from fuzz_cli import save_reproducer
+
+    context = {"plan": {"plan": [], "bound": 0}}  # (a spec input does not use the plan)
+    where = save_reproducer(tmp_path, 3, context, ["exit 4 (internal): an example"], "valid")
+    again = save_reproducer(tmp_path / "again", 3, context, ["x"], "valid")
+    saved = json.loads((where / "calls.json").read_text())
+    assert saved["seed"] == 3 and saved["kind"] == "valid"
+    assert saved["problems"] == ["exit 4 (internal): an example"]
+    assert saved["calls"][0]["argv"] == ["check", str(where / "input.cltl"), "--timeout", "10"]
+    assert (where / "input.cltl").read_bytes() == (again / "input.cltl").read_bytes()
+    assert saved["replay"] == "python -m benchmarks.fuzz_cli --replay 3 --kind valid"
 
 
 def test_a_plan_step_whose_primitive_is_a_list_is_a_plan_error(tmp_path: Path) -> None:

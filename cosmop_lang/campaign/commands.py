@@ -158,6 +158,8 @@ def run_grid(kind: str, config_path: str, jobs: list[Job], plans: dict[str, Plan
             print(f)
         if "plot" in doc:
             _note(doc["plot"])
+        for line in task_error_lines(config_path, ordered):
+            _note(line)
         return int(doc["exit_code"])
     finally:
         handle.done.set()
@@ -194,6 +196,21 @@ def sweep_main(config: Path, *, backends: str | None, out: Path | None, resume: 
             get_backend(b)
     return run_grid("sweep", str(config), sweep_jobs(cfg), {}, out=out or default_out(config),
                     resume=resume, workers=workers, scheduler=scheduler)
+
+
+def task_error_lines(config: str, records: list[dict[str, Any]], most: int = 5) -> list[str]:
+    """The errors of failed tasks as `CONFIG: error: TASK: message` lines for stderr (the
+    summary names the tasks only; an exit 2 must say what was wrong)."""
+    failed = [r for r in records if r.get("error") is not None]
+    lines = []
+    for r in failed[:most]:
+        message = str(r["error"].get("message", "")).splitlines()[0] if \
+            r["error"].get("message") else r["error"].get("type", "error")
+        lines.append(f"{config}: error: {r['key']}: {message.removeprefix('error: ')}")
+    if len(failed) > most:
+        lines.append(f"{config}: error: and {len(failed) - most} more failed tasks "
+                     "(their errors are in the results file)")
+    return lines
 
 
 def default_out(config: Path) -> Path:
