@@ -412,6 +412,7 @@ def preload() -> dict[str, Any]:
 
     with contextlib.suppress(ImportError):
         import cosmop_lang.lsp.server  # noqa: F401
+        import fuzz_lsp  # noqa: F401
     with contextlib.suppress(ImportError):
         import distributed  # noqa: F401
     # typer builds the click command from the app's functions on every call (~20 ms, most of
