@@ -440,7 +440,8 @@ def preload() -> dict[str, Any]:
         _, status = os.waitpid(pid, 0)
         if os.waitstatus_to_exitcode(status) != 0:
             raise SystemExit("cannot solve the Clean Up example for its plan")
-        return {"plan": json.loads(plan.read_text(encoding="utf-8"))}
+        return {"plan": json.loads(plan.read_text(encoding="utf-8")),
+                "commands": sorted(built.commands)}  # type: ignore[attr-defined]
 
 
 def _start_child(seeds: range, folder: Path, context: dict[str, Any], repro: Path | None,

@@ -10,7 +10,8 @@ Kinds (`MIX` gives their shares):
 - `valid`     a random well-typed spec (tests/strategies.py: the core, quantifiers, Booleans);
               check, compile, solve at a small bound (sometimes --bound auto, --format json,
               --verify all, the other backend), fmt in place (sometimes then fmt --check: it
-              must find nothing to do, and fmt --diff)
+              must find nothing to do, and fmt --diff); where `cosmopc verify` exists, verify
+              with one `spec` line made a `property`
 - `mutant`    one to three edits of such a spec or of the Clean Up task; the same calls
 - `soup`      token soup and random bytes; check, compile, fmt
 - `scene`     a mutated Clean Up scene; check --scene, plot --plan with the good plan
@@ -140,8 +141,24 @@ def random_spec_text(rng: random.Random) -> str:
     return text
 
 
+def _verify_call(rng: random.Random, folder: Path, data: bytes, extra: list[str],
+                 files: list[str], k: str) -> Call:
+    """`verify` of the spec with one of its `spec` lines made a `property` (same formula, so
+    well-typed): on a branch where the command exists."""
+    lines = data.split(b"\n")
+    specs = [i for i, line in enumerate(lines) if line.startswith(b"spec ")]
+    if specs:
+        i = rng.choice(specs)
+        lines[i] = b"property fz := " + lines[i][len(b"spec "):]
+    path = folder / "verify.cltl"
+    path.write_bytes(b"\n".join(lines))
+    options = ["-k", k] if rng.random() < 0.8 else ["-k", "auto", "--max-bound", k]
+    return Call("verify", ["verify", str(path), *options, *extra, "--timeout", SOLVER_TIMEOUT],
+                [str(path), *files[1:]])
+
+
 def _spec_calls(rng: random.Random, folder: Path, data: bytes, scene: str | None,
-                solve: bool) -> list[Call]:
+                solve: bool, context: dict[str, Any]) -> list[Call]:
     spec = folder / "input.cltl"
     spec.write_bytes(data)
     copy_path = folder / "fmt.cltl"
@@ -168,6 +185,8 @@ def _spec_calls(rng: random.Random, folder: Path, data: bytes, scene: str | None
             options += ["--plan-out", str(folder / "plan-out.json")]
         calls.append(Call("solve", ["solve", str(spec), *options, *extra, "--timeout",
                                     SOLVER_TIMEOUT], files))
+    if solve and "verify" in context.get("commands", ()):
+        calls.append(_verify_call(rng, folder, data, extra, files, k))
     calls.append(Call("fmt", ["fmt", str(copy_path)], [str(copy_path)]))
     if rng.random() < 0.3:  # (formatting parses three times: the costliest call of a spec)
         calls.append(Call("fmt", ["fmt", "--check", str(copy_path)], [str(copy_path)],
@@ -178,7 +197,7 @@ def _spec_calls(rng: random.Random, folder: Path, data: bytes, scene: str | None
 
 
 def _valid(rng: random.Random, folder: Path, context: dict[str, Any]) -> list[Call]:
-    return _spec_calls(rng, folder, random_spec_text(rng).encode(), None, solve=True)
+    return _spec_calls(rng, folder, random_spec_text(rng).encode(), None, True, context)
 
 
 def _mutant(rng: random.Random, folder: Path, context: dict[str, Any]) -> list[Call]:
@@ -190,7 +209,7 @@ def _mutant(rng: random.Random, folder: Path, context: dict[str, Any]) -> list[C
     text = tf.mutate_text(text, rng)
     data = text.encode("utf-8", "surrogatepass")
     scene = str(CLEANUP / "scene.toml") if b"scene" in data else None
-    return _spec_calls(rng, folder, data, scene, solve=True)
+    return _spec_calls(rng, folder, data, scene, True, context)
 
 
 def _soup(rng: random.Random, folder: Path, context: dict[str, Any]) -> list[Call]:
@@ -199,7 +218,7 @@ def _soup(rng: random.Random, folder: Path, context: dict[str, Any]) -> list[Cal
         data = tf.random_bytes(rng)
     else:
         data = tf.token_soup(rng).encode("utf-8", "surrogatepass")
-    return _spec_calls(rng, folder, data, None, solve=False)
+    return _spec_calls(rng, folder, data, None, False, context)
 
 
 # ---------------------------------------------------------------------------------------------
