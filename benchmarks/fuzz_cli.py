@@ -213,7 +213,7 @@ class Child:
                 previous = result
             entry["seconds"] = round(time.monotonic() - t0, 4)
             calls.append(entry)
-        leftover = [t.name for t in threading.enumerate() if t is not threading.main_thread()]
+        leftover = _leftover_threads()
         if leftover:
             self.replace = True
         return {"seed": seed, "kind": item.kind, "calls": calls, "lsp": dict(lsp_outcomes),
@@ -241,6 +241,16 @@ class Child:
     def close(self) -> None:
         if self.server is not None:
             self.server.close()
+
+
+def _leftover_threads(grace: float = 2.0) -> list[str]:
+    """The threads still alive `grace` seconds after an input (a solver's reader thread ends
+    a moment after the solver; on a loaded machine that moment can be long)."""
+    deadline = time.monotonic() + grace
+    for thread in threading.enumerate():
+        if thread is not threading.main_thread():
+            thread.join(max(0.0, deadline - time.monotonic()))
+    return [t.name for t in threading.enumerate() if t is not threading.main_thread()]
 
 
 def batch_child(seeds: range, folder: Path, context: dict[str, Any], answer: int,

@@ -14,8 +14,8 @@ Kinds (`MIX` gives their shares):
               with one `spec` line made a `property`
 - `mutant`    one to three edits of such a spec or of the Clean Up task; the same calls
 - `soup`      token soup and random bytes; check, compile, fmt
-- `scene`     a mutated Clean Up scene; check --scene, plot --plan with the good plan
-- `plan`      a mutated Clean Up plan; run --plan (a short --max-time), plot --plan
+- `scene`     a mutated Clean Up scene; check --scene, and (35 %) plot --plan with the good plan
+- `plan`      a mutated Clean Up plan; run --plan (a short --max-time), and (40 %) plot --plan
 - `run`       the first steps of the good plan among 0-2 people, a short --max-time
 - `lsp`       a document (valid, mutant or soup) edited in a language-server session: didOpen,
               didChange (whole and ranged), hover, definition, references, completion,
@@ -234,9 +234,12 @@ def _scene(rng: random.Random, folder: Path, context: dict[str, Any]) -> list[Ca
     plan = folder / "plan.json"
     plan.write_text(json.dumps(context["plan"]))
     files = [task, str(scene), str(plan)]
-    return [Call("check", ["check", task, "--scene", str(scene)], files),
-            Call("plot", ["plot", task, "--scene", str(scene), "--plan", str(plan), "-o",
-                          str(folder / rng.choice(("out.png", "out.svg")))], files)]
+    calls = [Call("check", ["check", task, "--scene", str(scene)], files)]
+    if rng.random() < 0.35:  # (a scene that loads is drawn: ~1 s, the costliest call here)
+        calls.append(Call("plot", ["plot", task, "--scene", str(scene), "--plan", str(plan),
+                                   "-o", str(folder / rng.choice(("out.png", "out.svg")))],
+                          files))
+    return calls
 
 
 def _plan(rng: random.Random, folder: Path, context: dict[str, Any]) -> list[Call]:
@@ -245,12 +248,14 @@ def _plan(rng: random.Random, folder: Path, context: dict[str, Any]) -> list[Cal
     plan = folder / "plan.json"
     plan.write_bytes(tf.random_plan_file(rng, context["plan"]))
     files = [task, scene, str(plan)]
-    return [Call("run", ["run", task, "--scene", scene, "--plan", str(plan), "--humans",
-                         str(rng.choice((0, 0, 1, 2))), "--seed", str(rng.randrange(1000)),
-                         "--max-time", str(rng.choice((1, 2, 5))), "--timeout", SOLVER_TIMEOUT,
-                         "--log", str(folder / "log.json")], files),
-            Call("plot", ["plot", task, "--scene", scene, "--plan", str(plan), "-o",
-                          str(folder / "out.svg")], files)]
+    calls = [Call("run", ["run", task, "--scene", scene, "--plan", str(plan), "--humans",
+                          str(rng.choice((0, 0, 1, 2))), "--seed", str(rng.randrange(1000)),
+                          "--max-time", str(rng.choice((1, 2, 5))), "--timeout", SOLVER_TIMEOUT,
+                          "--log", str(folder / "log.json")], files)]
+    if rng.random() < 0.4:
+        calls.append(Call("plot", ["plot", task, "--scene", scene, "--plan", str(plan), "-o",
+                                   str(folder / "out.svg")], files))
+    return calls
 
 
 def _run(rng: random.Random, folder: Path, context: dict[str, Any]) -> list[Call]:
