@@ -318,6 +318,39 @@ def test_rename_edits_the_file_and_its_importers(client: LspClient, workspace: P
     assert "reserved word" in bad["error"]["message"]
 
 
+def test_a_refused_request_is_an_error_response_without_a_traceback(workspace: Path) -> None:
+    """Found by probing the server as benchmarks/fuzz_cli drives it: a rename to a reserved
+    word, cosmop.solve without a URI and cosmop.solve of a file neither open nor on disk were
+    internal errors (-32603) with a Python traceback, in the response and on the server's
+    stderr. They are refusals now: RequestFailed (-32803) and the reason, nothing on stderr."""
+    c = LspClient(cwd=workspace)
+    try:
+        c.initialize(workspace)
+        lib_uri = c.open(workspace / "lib.cltl")
+        c.diagnostics(lib_uri)
+        renamed = c.request("textDocument/rename", {**at(lib_uri, LIB, "helper"),
+                                                    "newName": "U"})
+        no_uri = c.request("workspace/executeCommand", {"command": "cosmop.solve",
+                                                        "arguments": []})
+        gone = (workspace / "never-there.cltl").as_uri()
+        missing = c.request("workspace/executeCommand", {"command": "cosmop.solve",
+                                                         "arguments": [gone]})
+        c.request("shutdown", None, timeout=10)
+        c.notify("exit")
+        c.process.wait(timeout=10)
+        assert c.process.stderr is not None
+        stderr = c.process.stderr.read().decode("utf-8", "replace")
+    finally:
+        c.close()
+    assert renamed["error"] == {"code": -32803,
+                                "message": "`U` is not a name (or is a reserved word)"}
+    assert no_uri["error"] == {"code": -32803,
+                               "message": "cosmop.solve takes a document URI (and a bound)"}
+    assert missing["error"] == {"code": -32803, "message": f"{gone} is not open and cannot be "
+                                "read: No such file or directory"}
+    assert "Traceback" not in stderr, stderr
+
+
 def test_rename_refuses_names_of_the_bundled_library(client: LspClient, workspace: Path) -> None:
     path = workspace / "cleanup" / "task.cltl"
     text = path.read_text(encoding="utf-8")

@@ -39,9 +39,25 @@ _KINDS = {"keyword": T.CompletionItemKind.Keyword, "variable": T.CompletionItemK
           "field": T.CompletionItemKind.Field}
 
 
+class Refused(JsonRpcException):
+    """A request the server declines (a bad new name, a document it cannot read): an error
+    response of the LSP kind RequestFailed with the reason, and no traceback on stderr."""
+
+    CODE = -32803
+
+
 class _Protocol(LanguageServerProtocol):
     """pygls' protocol, answering a request whose params do not fit the protocol with an
-    error response (pygls only logs it, and the client would wait for ever)."""
+    error response (pygls only logs it, and the client would wait for ever), and a `Refused`
+    request with its reason only (pygls logs every error response with a traceback)."""
+
+    def _send_handler_result(self, future: Any, *, msg_id: Any) -> None:
+        error = None if future.cancelled() else future.exception()
+        if isinstance(error, Refused):
+            self._request_futures.pop(msg_id, None)
+            self._send_response(msg_id, error=error.to_response_error())
+            return
+        super()._send_handler_result(future, msg_id=msg_id)
 
     def structure_message(self, data: dict[str, Any]) -> Any:
         try:
@@ -78,7 +94,11 @@ class CosmopServer(LanguageServer):
 
     # ---- documents ----
     def text_of(self, uri: str) -> str:
-        return self.workspace.get_text_document(uri).source
+        try:
+            return self.workspace.get_text_document(uri).source
+        except (OSError, UnicodeDecodeError) as e:  # neither open nor a readable file
+            raise Refused(f"{uri} is not open and cannot be read: "
+                          f"{getattr(e, 'strerror', None) or e}") from None
 
     def analyse(self, uri: str) -> tuple[Analysis, NameIndex]:
         """Analyse a document and publish its diagnostics; the last good index is kept while
@@ -428,17 +448,17 @@ def on_rename(ls: CosmopServer, params: T.RenameParams) -> T.WorkspaceEdit | Non
         except CosmopError:
             valid = False
     if not valid:
-        raise ValueError(f"`{new}` is not a name (or is a reserved word)")
+        raise Refused(f"`{new}` is not a name (or is a reserved word)")
     if occ.target[0] == "global":
         decl = index.declarations.get(occ.name)
         if decl is None:
-            raise ValueError(f"`{occ.name}` is not declared in a file of this workspace")
+            raise Refused(f"`{occ.name}` is not declared in a file of this workspace")
         stdlib = str(data_dir("stdlib").resolve())
         if str(Path(decl.file).resolve()).startswith(stdlib):
-            raise ValueError(f"`{occ.name}` is declared in the bundled library; it cannot be "
-                             "renamed")
+            raise Refused(f"`{occ.name}` is declared in the bundled library; it cannot be "
+                          "renamed")
         if new in index.declarations and new != occ.name:
-            raise ValueError(f"`{new}` is already declared")
+            raise Refused(f"`{new}` is already declared")
     changes: dict[str, list[T.TextEdit]] = {}
     for o in _all_occurrences(ls, analysis, index, occ):
         changes.setdefault(_uri(o.file), []).append(T.TextEdit(
@@ -495,7 +515,7 @@ def solve_command(ls: CosmopServer, *args: Any) -> dict[str, Any]:
     for the diagnostics); write the trace and plan to a JSON file; tell the user the status
     and the bound, with a link to the file."""
     if not args or not isinstance(args[0], str):
-        raise ValueError(f"{SOLVE_COMMAND} takes a document URI (and a bound)")
+        raise Refused(f"{SOLVE_COMMAND} takes a document URI (and a bound)")
     uri = args[0]
     bound = args[1] if len(args) > 1 and isinstance(args[1], int) else None
     result = _solve(ls, uri, bound)  # on a worker thread: the server keeps answering
@@ -547,4 +567,4 @@ def serve(tcp: str | None = None) -> None:
     server.start_tcp(host or "127.0.0.1", int(port))
 
 
-__all__ = ["SOLVE_COMMAND", "CosmopServer", "json", "serve", "server"]
+__all__ = ["SOLVE_COMMAND", "CosmopServer", "Refused", "json", "serve", "server"]
