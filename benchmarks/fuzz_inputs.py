@@ -19,7 +19,9 @@ Kinds (`MIX` gives their shares):
 - `run`       the first steps of the good plan among 0-2 people, a short --max-time
 - `lsp`       a document (valid, mutant or soup) edited in a language-server session: didOpen,
               didChange (whole and ranged), hover, definition, references, completion,
-              symbols, formatting (twice: the second must change nothing)
+              symbols, rename (to good and bad names), prepareRename, code actions, the
+              cosmop.solve command (small bounds, odd arguments), formatting (twice: the
+              second must change nothing)
 - `campaign`  a mutated campaign or sweep config of a tiny scene, run in-process (--workers 0)
 """
 
@@ -281,7 +283,10 @@ def _run(rng: random.Random, folder: Path, context: dict[str, Any]) -> list[Call
 
 _LSP_REQUESTS = ("textDocument/hover", "textDocument/definition", "textDocument/references",
                  "textDocument/completion", "textDocument/documentSymbol",
-                 "textDocument/formatting")
+                 "textDocument/formatting", "textDocument/rename",
+                 "textDocument/prepareRename", "textDocument/codeAction")
+#: new names for a rename: good ones, taken ones, reserved words, not names at all
+_NEW_NAMES = ("renamed", "p", "c", "F", "U", "spec", "", "1a", "a b", "π", "x" * 300)
 
 
 def _lsp(rng: random.Random, folder: Path, context: dict[str, Any]) -> list[Call]:
@@ -304,10 +309,14 @@ def _lsp(rng: random.Random, folder: Path, context: dict[str, Any]) -> list[Call
             operations.append(("edit", (line, char, *end),
                                rng.choice(("", " ", "\n", "F ", "p", "(", ")", "&", "x",
                                            tf.token_soup(rng, 4)))))
+        elif what < 0.33:
+            operations.append(("workspace/executeCommand", rng.choice(
+                ([], [0], ["doc"], [None, 1], [rng.randint(0, 3)]))))
         else:
             method = rng.choice(_LSP_REQUESTS)
-            operations.append((method, _somewhere(rng, text)))
-    operations.append(("textDocument/formatting", (0, 0)))
+            extra = rng.choice(_NEW_NAMES) if method == "textDocument/rename" else None
+            operations.append((method, _somewhere(rng, text), extra))
+    operations.append(("textDocument/formatting", (0, 0), None))
     return [Call("lsp", session=LspSession(f"doc{rng.randrange(10**9)}.cltl", text, operations))]
 
 

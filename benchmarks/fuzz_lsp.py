@@ -5,7 +5,10 @@ small JSON-RPC client that drives one generated document through it.
 argv `lsp`) with its stdin and stdout on pipes and its stderr in a file: the server a user's
 editor starts, without the start-up cost. `run_session` opens a document, applies the
 session's changes (whole texts, and ranged edits that may fall outside the text), sends its
-requests, and ends with the formatting check: formatting a formatted text changes nothing.
+requests (the positions and names are the session's; code actions get the last diagnostics;
+cosmop.solve gets the document's URI and a small bound, or odd arguments), and ends with the
+formatting check: formatting a formatted text changes nothing. An error response
+RequestFailed (-32803, a declined request) or InvalidParams (-32602) is an answer.
 
 Findings (strings, as the CLI calls' problems): an error response of the JSON-RPC internal
 kind (-32603), an `internal error` diagnostic, a traceback on the server's stderr, no answer
@@ -230,11 +233,14 @@ def run_session(server: LspServer, session: LspSession, outcomes: Any) -> list[s
     text = session.text
     version = 1
 
+    last_diagnostics: list[dict[str, Any]] = []
+
     def diagnosed(after: str) -> None:
         found = server.diagnostics(uri)
         if found is None:
             problems.append(f"lsp hang: no diagnostics after {after} within {DEADLINE} s")
             return
+        last_diagnostics[:] = found
         for d in found:
             if "internal error" in d.get("message", ""):
                 problems.append(f"lsp internal error diagnostic: {d['message'][:300]}")
@@ -279,8 +285,14 @@ def run_session(server: LspServer, session: LspSession, outcomes: Any) -> list[s
                 outcomes["didChange (range)"] += 1
                 diagnosed("a ranged didChange")
                 text = None  # type: ignore[assignment] - the server's text is its own now
+            elif op[0] == "workspace/executeCommand":
+                # the solve command: the document's URI in place of "doc", small bounds
+                arguments = [uri if a == "doc" else a for a in op[1]]
+                if arguments and isinstance(arguments[0], int):
+                    arguments = [uri, arguments[0]]
+                ask(op[0], {"command": "cosmop.solve", "arguments": arguments})
             else:
-                method, (line, char) = op
+                method, (line, char), extra = op
                 params: dict[str, Any] = {"textDocument": {"uri": uri}}
                 if method == "textDocument/formatting":
                     params["options"] = {"tabSize": 4, "insertSpaces": True}
@@ -288,6 +300,13 @@ def run_session(server: LspServer, session: LspSession, outcomes: Any) -> list[s
                     params["position"] = _position(line, char)
                 if method == "textDocument/references":
                     params["context"] = {"includeDeclaration": True}
+                elif method == "textDocument/rename":
+                    params["newName"] = extra
+                elif method == "textDocument/codeAction":
+                    del params["position"]
+                    params["range"] = {"start": _position(line, char),
+                                       "end": _position(line, char + 3)}
+                    params["context"] = {"diagnostics": last_diagnostics[-3:]}
                 ask(method, params)
             if problems:
                 break
