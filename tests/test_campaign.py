@@ -404,6 +404,22 @@ def test_a_sweep_needs_known_backends(tmp_path):
     assert str(e.value).startswith(f"{config}:2:12: error: sweep.backends: unknown backend 'z4'")
 
 
+@pytest.mark.parametrize(("value", "shown"), [
+    ("1" + "0" * 400, "100000000000...(401 digits)"), ("inf", "Infinity"), ("1e999", "1E+999")])
+def test_a_number_past_what_a_float_holds_is_a_config_error(tmp_path, value, shown):
+    """Found by benchmarks/fuzz_cli: `max_time` of 10^400 was exit 4 (`OverflowError: int too
+    large to convert to float`), and `inf` was taken: a run without an end."""
+    from cosmop_lang.campaign.config import ConfigError, read_campaign
+
+    config = tmp_path / "c.toml"
+    config.write_text(f'[campaign]\nmax_time = {value}\n[[scenes]]\nexample = "cleanup"\n')
+    with pytest.raises(ConfigError) as e:
+        read_campaign(config)
+    assert str(e.value).splitlines()[0] == (
+        f"{config}:2:12: error: campaign.max_time: must be a finite number, not {shown}")
+    assert e.value.exit_code == 2
+
+
 def test_a_task_that_fails_records_its_error_and_the_grid_goes_on(tmp_path, capsys):
     config = write_campaign(tmp_path, "1", "40, 0")  # 40 people do not fit in the 4 m room
     out = tmp_path / "r.jsonl"

@@ -9,6 +9,7 @@ worker starts; its texts are then shipped with every task (`tasks.SceneCase`).
 
 from __future__ import annotations
 
+import math
 import re
 import tomllib
 from dataclasses import dataclass, field
@@ -229,7 +230,15 @@ class _Reader:
             raise self.error(where, f"expected a number, not {_describe(value)}")
         if positive and not value > 0:
             raise self.error(where, f"must be positive, not {value}")
-        return float(value)
+        try:
+            number = float(value)
+        except OverflowError:  # a whole number past what a float holds
+            number = math.inf
+        if not math.isfinite(number):
+            text = str(value)
+            shown = text if len(text) <= 24 else f"{text[:12]}...({len(text)} digits)"
+            raise self.error(where, f"must be a finite number, not {shown}")
+        return number
 
     def string_list(self, where: tuple[str | int, ...], value: Any) -> list[str]:
         if isinstance(value, str):
