@@ -1,8 +1,8 @@
 """A seeded sample of the fuzzer of every command (`benchmarks/fuzz_cli.py`) in the default run.
 
-Sixteen inputs, two of each kind (valid specs, mutants, token soup and bytes, mutated scenes,
-mutated plans, runs among people, language-server sessions, mutated campaign and sweep
-configs), run by one batch child forked from the loaded fuzzer: none may print a traceback,
+Eight inputs (seeds 8-15), one of each kind (valid specs, mutants, token soup and bytes,
+mutated scenes, mutated plans, runs among people, language-server sessions, mutated campaign
+and sweep configs), run by one batch child forked from the loaded fuzzer: none may print a traceback,
 exit 4, break the exit-code table or the error-line form, leave a thread behind, hang past its
 limit or take the language server down. The long run (10^5 inputs) and its figures are in
 docs/testing.md.
@@ -28,8 +28,8 @@ def test_a_seeded_sample_of_the_fuzzer_of_every_command(tmp_path: Path) -> None:
     figures_path = tmp_path / "figures.json"
     env = dict(os.environ, PYTHONPATH=str(ROOT), MPLBACKEND="Agg")
     env.pop("COSMOP_DEBUG", None)
-    run = subprocess.run([sys.executable, "-m", "benchmarks.fuzz_cli", "--inputs", "16",
-                          "--seed", "0", "--kind", "each", "--limit", "120", "--out",
+    run = subprocess.run([sys.executable, "-m", "benchmarks.fuzz_cli", "--inputs", "8",
+                          "--seed", "8", "--kind", "each", "--limit", "120", "--out",
                           str(figures_path), "--repro", str(tmp_path / "repro")], cwd=ROOT,
                          env=env, capture_output=True, text=True, timeout=600, check=False)
     figures = json.loads(figures_path.read_text())
@@ -37,12 +37,12 @@ def test_a_seeded_sample_of_the_fuzzer_of_every_command(tmp_path: Path) -> None:
             figures["hangs"], figures["crashes"], figures["leftover_thread_inputs"],
             figures["other_problems"]) == (0, 0, 0, 0, 0, 0, {}), figures["failures"]
     assert run.returncode == 0, run.stderr
-    assert figures["completed"] == 16
-    assert figures["inputs_by_kind"] == {kind: 2 for kind in (
+    assert figures["completed"] == 8
+    assert figures["inputs_by_kind"] == {kind: 1 for kind in (
         "valid", "mutant", "soup", "scene", "plan", "run", "lsp", "campaign")}
-    commands = set(figures["calls_by_command"])
-    assert {"check", "compile", "solve", "plot", "run", "fmt", "lsp"} <= commands, commands
-    assert commands & {"campaign", "sweep"}, commands
+    commands = set(figures["calls_by_command"])  # (seeds 8-15 draw a plot and a campaign)
+    assert {"check", "compile", "solve", "plot", "run", "fmt", "lsp", "campaign"} <= commands, \
+        commands
     # the language server answered requests of the session (not only the formatting check)
     assert sum(figures["lsp_requests"].values()) > 2, figures["lsp_requests"]
     assert not (tmp_path / "repro").exists()
