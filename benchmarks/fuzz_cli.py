@@ -49,7 +49,7 @@ if __package__ in (None, ""):  # `python benchmarks/fuzz_cli.py`
     sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-from fuzz_inputs import CLEANUP, MIX, Call, generators, kind_of, make_input  # noqa: E402
+from fuzz_inputs import CLEANUP, MIX, Call, generators, kind_of, make_input
 
 ROOT = Path(__file__).resolve().parent.parent
 STDLIB = ROOT / "stdlib"
@@ -408,21 +408,22 @@ def preload() -> dict[str, Any]:
     import matplotlib
 
     matplotlib.use("Agg")
-    import matplotlib.pyplot  # noqa: F401
+    import matplotlib.pyplot
     import typer.main
 
     generators()
-    import cosmop_lang.campaign.commands  # noqa: F401
+    import cosmop_lang.campaign.commands
     import cosmop_lang.cli
-    import cosmop_lang.format.files  # noqa: F401
-    import cosmop_lang.report.plot  # noqa: F401
-    import cosmop_lang.run  # noqa: F401
-    import cosmop_lang.runtime  # noqa: F401
+    import cosmop_lang.format.files
+    import cosmop_lang.report.plot
+    import cosmop_lang.run
+    import cosmop_lang.runtime
     from cosmop_lang.compiler import load_program
 
     with contextlib.suppress(ImportError):
-        import cosmop_lang.lsp.server  # noqa: F401
         import fuzz_lsp  # noqa: F401
+
+        import cosmop_lang.lsp.server
     with contextlib.suppress(ImportError):
         import distributed  # noqa: F401
     # typer builds the click command from the app's functions on every call (~20 ms, most of

@@ -2,9 +2,9 @@
 
 Eight inputs (seeds 8-15), one of each kind (valid specs, mutants, token soup and bytes,
 mutated scenes, mutated plans, runs among people, language-server sessions, mutated campaign
-and sweep configs), run by one batch child forked from the loaded fuzzer: none may print a traceback,
-exit 4, break the exit-code table or the error-line form, leave a thread behind, hang past its
-limit or take the language server down. The long run (10^5 inputs) and its figures are in
+and sweep configs), run by one batch child forked from the loaded fuzzer: none may print a
+traceback, exit 4, break the exit-code table or the error-line form, leave a thread behind,
+hang past its limit or take the language server down. The long run (10^5 inputs) and its figures are in
 docs/testing.md.
 """
 
