@@ -603,6 +603,34 @@ def replay(seed: int, kind: str | None) -> int:
     return 1 if any(c["problems"] for c in report["calls"]) else 0
 
 
+def render(doc: dict[str, Any]) -> str:
+    """The figures of a run as the Markdown tables of docs/testing.md."""
+    def n(x: int) -> str:
+        return f"{x:,}"
+
+    lines = ["| | figure |", "|---|---:|"]
+    for label, value in (
+            ("inputs", doc["inputs"]), ("calls", doc["calls"]),
+            ("tracebacks", doc["tracebacks"]), ("exit 4, internal error", doc["exit_4_internal"]),
+            ("exit 4, certification failure", doc["exit_4_certification"]),
+            ("other contract violations", sum(doc["other_problems"].values())),
+            (f"hangs past the {doc.get('limit_s', '?')} s limit", doc["hangs"]),
+            ("children that died mid-input", doc["crashes"]),
+            ("inputs that left a thread behind", doc["leftover_thread_inputs"])):
+        lines.append(f"| {label} | {n(value)} |")
+    lines += ["", "| command | calls | exit codes | seconds |", "|---|---:|---|---:|"]
+    for command, calls in doc["calls_by_command"].items():
+        exits = ", ".join(f"{k}: {n(v)}" for k, v in doc["exits_by_command"][command].items())
+        lines.append(f"| {command} | {n(calls)} | {exits} | "
+                     f"{doc['seconds_by_command'].get(command, 0):,.0f} |")
+    lines += ["", "| kind | inputs | seconds |", "|---|---:|---:|"]
+    for kind, count in doc["inputs_by_kind"].items():
+        lines.append(f"| {kind} | {n(count)} | {doc['seconds_by_kind'].get(kind, 0):,.0f} |")
+    lines += ["", "LSP requests: " + ", ".join(f"{k} {n(v)}"
+                                            for k, v in doc["lsp_requests"].items()) + "."]
+    return "\n".join(lines) + "\n"
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m benchmarks.fuzz_cli", description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -618,10 +646,15 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--every", type=int, default=0, help="print progress every N inputs")
     parser.add_argument("--replay", type=int, default=None, metavar="SEED",
                         help="run one input here, printing every call")
+    parser.add_argument("--render", type=Path, default=None, metavar="FIGURES.json",
+                        help="print the figures of a run as Markdown tables, and exit")
     parser.add_argument("--kind", choices=[*(k for k, _ in MIX), "each"], default=None,
                         help="generate this kind of input from every seed (each: the kinds "
                              "in turn, for a small sample that sees them all)")
     args = parser.parse_args(argv)
+    if args.render is not None:
+        print(render(json.loads(args.render.read_text(encoding="utf-8"))), end="")
+        return 0
     if args.replay is not None:
         return replay(args.replay, None if args.kind == "each" else args.kind)
     figures, meta = fuzz(args.inputs, args.seed, args.limit, args.batch, args.max_seconds,
