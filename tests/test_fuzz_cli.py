@@ -48,6 +48,26 @@ def test_a_seeded_sample_of_the_fuzzer_of_every_command(tmp_path: Path) -> None:
     assert not (tmp_path / "repro").exists()
 
 
+@pytest.mark.slow
+def test_an_input_past_its_limit_is_a_hang_and_the_next_child_goes_on(tmp_path: Path) -> None:
+    """The watchdog: every `run` input takes longer than 0.3 s, so each is killed with its
+    child, counted as a hang under its own seed, saved as a reproducer, and a new child takes
+    the next seed."""
+    figures_path = tmp_path / "figures.json"
+    env = dict(os.environ, PYTHONPATH=str(ROOT), MPLBACKEND="Agg")
+    run = subprocess.run([sys.executable, "-m", "benchmarks.fuzz_cli", "--inputs", "2",
+                          "--seed", "5", "--kind", "run", "--limit", "0.3", "--out",
+                          str(figures_path), "--repro", str(tmp_path / "repro")], cwd=ROOT,
+                         env=env, capture_output=True, text=True, timeout=600, check=False)
+    figures = json.loads(figures_path.read_text())
+    assert run.returncode == 1
+    assert (figures["hangs"], figures["hang_seeds"], figures["children"]) == (2, [5, 6], 2)
+    assert figures["calls"] == 0 and figures["inputs_by_kind"] == {"run": 2}
+    saved = json.loads((tmp_path / "repro" / "seed-6" / "calls.json").read_text())
+    assert saved["problems"] == ["hang: still running after 0.3 s"]
+    assert saved["calls"][0]["command"] == "run"
+
+
 def test_a_failing_input_is_saved_as_a_reproducer_with_its_calls(tmp_path: Path) -> None:
     """`save_reproducer` regenerates the input from its seed alone: the same files, and argv
     that point at them."""
