@@ -452,7 +452,20 @@ def preload() -> dict[str, Any]:
         if os.waitstatus_to_exitcode(status) != 0:
             raise SystemExit("cannot solve the Clean Up example for its plan")
         return {"plan": json.loads(plan.read_text(encoding="utf-8")),
-                "commands": sorted(built.commands)}  # type: ignore[attr-defined]
+                "commands": sorted(built.commands),  # type: ignore[attr-defined]
+                "windows": _has_windows()}
+
+
+def _has_windows() -> bool:
+    """Whether this grammar has time windows (`F[a,b] φ`)."""
+    from cosmop_lang.compiler import load_program
+    from cosmop_lang.errors import CosmopError
+
+    try:
+        load_program("var p: bool\nspec F[1,2] p\n")
+    except CosmopError:
+        return False
+    return True
 
 
 def _start_child(seeds: range, folder: Path, context: dict[str, Any], repro: Path | None,

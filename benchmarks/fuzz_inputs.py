@@ -29,6 +29,7 @@ from __future__ import annotations
 
 import json
 import random
+import re
 import sys
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -128,8 +129,25 @@ def make_input(seed: int, folder: Path, context: dict[str, Any], kind: str | Non
 # specs
 
 
-def random_spec_text(rng: random.Random) -> str:
-    """A spec meant to type-check: the core, quantifiers or Booleans, sometimes with a bound."""
+_UNARY_WINDOWED = re.compile(r"\((F|G|O|H|eventually|always|once|historically) ")
+_BINARY_WINDOWED = re.compile(r"\) (U|R|S|T|until|release|since) \(")
+
+
+def with_windows(text: str, rng: random.Random) -> str:
+    """Some temporal operators of `text` given a time window `[a,b]` (a <= b, small)."""
+    def window() -> str:
+        a = rng.randint(0, 3)
+        return f"[{a},{a + rng.randint(0, 3)}]"
+
+    text = _UNARY_WINDOWED.sub(lambda m: f"({m[1]}{window()} " if rng.random() < 0.5
+                               else m[0], text)
+    return _BINARY_WINDOWED.sub(lambda m: f") {m[1]}{window()} (" if rng.random() < 0.5
+                                else m[0], text)
+
+
+def random_spec_text(rng: random.Random, windows: bool = False) -> str:
+    """A spec meant to type-check: the core, quantifiers or Booleans, sometimes with a bound;
+    with `windows` (a grammar that has them), sometimes with time windows."""
     strategies, _ = generators()
     roll = rng.random()
     if roll < 0.6:
@@ -138,6 +156,8 @@ def random_spec_text(rng: random.Random) -> str:
         text = strategies.random_quantifier_spec(rng.randrange(2**32), rng.randint(1, 4))
     else:
         text = strategies.random_bool_spec(rng.randrange(2**32), rng.randint(1, 5)).text
+    if windows and rng.random() < 0.4:
+        text = with_windows(text, rng)
     if rng.random() < 0.3:
         text += f"bound {rng.randint(0, 5)}\n"
     return text
@@ -199,7 +219,8 @@ def _spec_calls(rng: random.Random, folder: Path, data: bytes, scene: str | None
 
 
 def _valid(rng: random.Random, folder: Path, context: dict[str, Any]) -> list[Call]:
-    return _spec_calls(rng, folder, random_spec_text(rng).encode(), None, True, context)
+    text = random_spec_text(rng, context.get("windows", False))
+    return _spec_calls(rng, folder, text.encode(), None, True, context)
 
 
 def _mutant(rng: random.Random, folder: Path, context: dict[str, Any]) -> list[Call]:
@@ -207,7 +228,7 @@ def _mutant(rng: random.Random, folder: Path, context: dict[str, Any]) -> list[C
     if rng.random() < 0.15:
         text = (CLEANUP / "task.cltl").read_text(encoding="utf-8")
     else:
-        text = random_spec_text(rng)
+        text = random_spec_text(rng, context.get("windows", False))
     text = tf.mutate_text(text, rng)
     data = text.encode("utf-8", "surrogatepass")
     scene = str(CLEANUP / "scene.toml") if b"scene" in data else None
@@ -293,9 +314,9 @@ def _lsp(rng: random.Random, folder: Path, context: dict[str, Any]) -> list[Call
     _, tf = generators()
     roll = rng.random()
     if roll < 0.5:
-        text = random_spec_text(rng)
+        text = random_spec_text(rng, context.get("windows", False))
     elif roll < 0.85:
-        text = tf.mutate_text(random_spec_text(rng), rng)
+        text = tf.mutate_text(random_spec_text(rng, context.get("windows", False)), rng)
     else:
         text = tf.token_soup(rng)
     operations: list[tuple[Any, ...]] = []
