@@ -420,6 +420,25 @@ def test_a_number_past_what_a_float_holds_is_a_config_error(tmp_path, value, sho
     assert e.value.exit_code == 2
 
 
+def test_more_people_than_a_float_holds_is_a_config_error(tmp_path):
+    """Found by benchmarks/fuzz_cli (seed 149947): `humans = [10^400]` ran its task (which
+    failed: they do not fit), then the summary's plot was exit 4 (`OverflowError`)."""
+    from cosmop_lang.campaign.config import ConfigError, read_campaign
+
+    config = tmp_path / "c.toml"
+    config.write_text(f'[campaign]\nhumans = [{"1" + "0" * 400}]\n[[scenes]]\n'
+                      'example = "cleanup"\n')
+    with pytest.raises(ConfigError) as e:
+        read_campaign(config)
+    assert str(e.value).splitlines()[0] == (
+        f"{config}:2:10: error: campaign.humans: at most 100000, not "
+        "100000000000...(401 digits)")
+    with pytest.raises(UsageError) as flag:
+        campaign_main(write_campaign(tmp_path / "w", "1", "0"), seeds=None, humans="100001",
+                      out=tmp_path / "r.jsonl", resume=False, workers=0, scheduler=None)
+    assert str(flag.value) == "error: --humans: at most 100000 people, not 100001"
+
+
 def test_a_task_that_fails_records_its_error_and_the_grid_goes_on(tmp_path, capsys):
     config = write_campaign(tmp_path, "1", "40, 0")  # 40 people do not fit in the 4 m room
     out = tmp_path / "r.jsonl"

@@ -15,7 +15,14 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from .config import CampaignConfig, SweepConfig, parse_int_list, read_campaign, read_sweep
+from .config import (
+    MAX_PEOPLE,
+    CampaignConfig,
+    SweepConfig,
+    parse_int_list,
+    read_campaign,
+    read_sweep,
+)
 from .execute import Job, PlanJob, execute, import_distributed
 from .results import ResultsWriter, check_out_path, read_results
 from .summary import write_summary
@@ -170,12 +177,15 @@ def campaign_main(config: Path, *, seeds: str | None, humans: str | None, out: P
                   resume: bool, workers: int | None, scheduler: str | None) -> int:
     """`cosmopc campaign`."""
     from ..backends.registry import default_backend
+    from ..errors import UsageError
 
     cfg = read_campaign(config)
     if seeds is not None:
         cfg.seeds = parse_int_list(seeds, "--seeds")
     if humans is not None:
         cfg.humans = parse_int_list(humans, "--humans")
+        if max(cfg.humans) > MAX_PEOPLE:
+            raise UsageError(f"--humans: at most {MAX_PEOPLE} people, not {max(cfg.humans)}")
     jobs, plans = campaign_jobs(cfg, cfg.backend or default_backend())
     return run_grid("campaign", str(config), jobs, plans, out=out or default_out(config),
                     resume=resume, workers=workers, scheduler=scheduler)

@@ -70,6 +70,11 @@ class SweepConfig:
 # number lists of the command line and the config
 
 
+#: people in one run, at most: more than any scene holds (the plot of the summary, and the
+#: runtime's placement, need a number a float can hold)
+MAX_PEOPLE = 100_000
+
+
 def parse_int_list(text: str, what: str) -> list[int]:
     """`1-200`, `1,5,9` or `1-10,20` as the list of whole numbers it names (in order, no
     repeats); anything else is a `UsageError` naming `what` (the flag or key)."""
@@ -206,7 +211,8 @@ class _Reader:
                 raise self.error((*where, key), f"unknown key `{key}`{suggest(key, sorted(known))}",
                                  hint="keys here: " + ", ".join(sorted(known)))
 
-    def int_list(self, where: tuple[str | int, ...], value: Any, *, low: int = 0) -> list[int]:
+    def int_list(self, where: tuple[str | int, ...], value: Any, *, low: int = 0,
+                 high: int | None = None) -> list[int]:
         if isinstance(value, str):
             try:
                 values = parse_int_list(value, "this")
@@ -223,6 +229,8 @@ class _Reader:
         bad = [v for v in values if v < low]
         if bad:
             raise self.error(where, f"must be {low} or more, not {bad[0]}")
+        if high is not None and any(v > high for v in values):
+            raise self.error(where, f"at most {high}, not {_short(max(values))}")
         return values
 
     def number(self, where: tuple[str | int, ...], value: Any, *, positive: bool = True) -> float:
@@ -235,9 +243,7 @@ class _Reader:
         except OverflowError:  # a whole number past what a float holds
             number = math.inf
         if not math.isfinite(number):
-            text = str(value)
-            shown = text if len(text) <= 24 else f"{text[:12]}...({len(text)} digits)"
-            raise self.error(where, f"must be a finite number, not {shown}")
+            raise self.error(where, f"must be a finite number, not {_short(value)}")
         return number
 
     def string_list(self, where: tuple[str | int, ...], value: Any) -> list[str]:
@@ -345,6 +351,12 @@ class _Reader:
         return tuple(out)
 
 
+def _short(value: Any) -> str:
+    """A number as an error message shows it: its first digits when it has hundreds."""
+    text = str(value)
+    return text if len(text) <= 24 else f"{text[:12]}...({len(text)} digits)"
+
+
 def _describe(value: Any) -> str:
     if isinstance(value, bool):
         return f"the boolean {str(value).lower()}"
@@ -369,7 +381,7 @@ def read_campaign(path: Path) -> CampaignConfig:
     r.unknown_keys(("campaign",), c, {"seeds", "humans", "behaviours", "max_time", "backend",
                                       "timeout", "replan"})
     seeds = r.int_list(("campaign", "seeds"), c.get("seeds", "1-10"))
-    humans = r.int_list(("campaign", "humans"), c.get("humans", [0]))
+    humans = r.int_list(("campaign", "humans"), c.get("humans", [0]), high=MAX_PEOPLE)
     behaviours = r.string_list(("campaign", "behaviours"), c.get("behaviours", ["mixed"]))
     for b in behaviours:
         if b not in BEHAVIOURS:
