@@ -104,3 +104,27 @@ def test_a_plan_step_whose_primitive_is_a_list_is_a_plan_error(tmp_path: Path) -
     assert result.stderr.startswith(f"{plan}: error: step 2: field 'primitive': unknown "
                                     "primitive []")
 
+
+
+@pytest.mark.parametrize(("text", "logic"), [
+    ("var q: bool\nvar r: real\nbound 1\nspec abs(wnext(ite(q, 3, 1))) >= r >= -2.25\n",
+     "QF_LIRA"),
+    ("var q: bool\nbound 2\nspec G (ite(q, 3, 1) > 2)\n", "QF_LIA"),
+    ("var q: bool\nbound 2\nspec G (ite(q, 0.5, 1) > 0.7)\n", "QF_LRA"),
+])
+def test_an_int_valued_term_without_int_variables_is_solved_by_yices(
+        tmp_path: Path, text: str, logic: str) -> None:
+    """Found by the long run (seed 147155): a spec with real (or no numeric) variables and an
+    int-valued term such as `ite(q, 3, 1)` was declared QF_LRA (or QF_UF); yices-smt2 stopped at
+    `undefined sort: Int` and solve was exit 4 ("the solver stopped reading its input")."""
+    from conftest import run_cli
+
+    from cosmop_lang.compiler import load_program
+    from cosmop_lang.pipeline.encoding import logic_for
+
+    assert logic_for(load_program(text)) == logic
+    spec = tmp_path / "spec.cltl"
+    spec.write_text(text)
+    result = run_cli("solve", spec, "--backend", "yices")
+    assert result.exit_code == 0, result.stderr
+    assert result.stdout.startswith("sat within bound "), result.stdout

@@ -17,7 +17,7 @@ from ..backends.base import Session, SmtProblem
 from ..errors import InternalError
 from ..ir.constraints import Constraint, Program
 from ..ir.nodes import walk_postorder
-from ..ir.types import REAL
+from ..ir.types import INT, REAL
 from ..model.trace import Trace
 from ..smt.terms import SmtPrinter, Term, TermBuilder
 from ..temporal.lasso import LassoLowering, loop_index
@@ -28,12 +28,15 @@ MAX_TERMS = 20_000_000
 
 
 def logic_for(program: Program) -> str:
-    """The SMT logic: by the variables' types, and real-valued terms of an int-only spec."""
+    """The SMT logic: by the variables' types, and the sorts of the spec's terms (a real-valued
+    term of an int-only spec, an int-valued one such as `ite(q, 3, 1)` of a spec without int
+    variables: yices-smt2 knows no `Int` under QF_LRA)."""
     kinds = {v.type.kind for v in program.table.vars.values()}
     has_int = "int" in kinds or "enum" in kinds
     has_real = "real" in kinds
-    if has_int and not has_real:
-        has_real = _has_real_terms(program)
+    if not (has_int and has_real):
+        term_int, term_real = _term_sorts(program)
+        has_int, has_real = has_int or term_int, has_real or term_real
     if has_int and has_real:
         return "QF_LIRA"
     if has_real:
@@ -43,13 +46,16 @@ def logic_for(program: Program) -> str:
     return "QF_UF"
 
 
-def _has_real_terms(program: Program) -> bool:
-    """Whether a non-constant term is real-valued (`ite(p, c, 0.5)`, `c / 2`)."""
+def _term_sorts(program: Program) -> tuple[bool, bool]:
+    """Whether a non-constant term is int-valued, and whether one is real-valued
+    (`ite(p, c, 0.5)`, `c / 2`)."""
+    has_int = has_real = False
     for c in program.constraints:
         for n in walk_postorder(c.formula):
-            if n.op != "num" and n.type == REAL:
-                return True
-    return False
+            if n.op != "num":
+                has_int = has_int or n.type == INT
+                has_real = has_real or n.type == REAL
+    return has_int, has_real
 
 
 def make_lowering(program: Program, K: int, builder: TermBuilder | None = None,
