@@ -181,7 +181,9 @@ def test_usage_errors_exit_2(cli, spec_file, spec: Path) -> None:
     bare = spec_file(MODEL, "bare.cltl")
     run = cli("verify", bare, "--bound", "2")
     assert run.exit_code == 2
-    assert f"{bare} declares no property" in run.stderr
+    # the `FILE: error:` form (found by benchmarks/fuzz_cli: it was `error: FILE declares ...`)
+    assert run.stderr == (f"{bare}: error: no property to check: add one, e.g. "
+                          "`property safe := G !collision`\n")
     twice = spec_file(MODEL + "property a := p\nproperty a := q\n", "twice.cltl")
     run = cli("verify", twice, "--bound", "2")
     assert run.exit_code == 2

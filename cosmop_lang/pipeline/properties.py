@@ -20,7 +20,7 @@ from typing import Any
 from .. import exitcodes, limits
 from ..backends.registry import default_backend, get_backend
 from ..deep import deep
-from ..errors import UsageError
+from ..errors import InputError, UsageError
 from ..ir import program as P
 from ..ir.constraints import Constraint, Program
 from ..ir.nodes import Node
@@ -127,8 +127,8 @@ def verify_properties(program: Program, request: VerifyRequest | None = None) ->
     """Check every property of `program` as `request` says (see the module docstring)."""
     request = request or VerifyRequest()
     if not program.properties:
-        raise UsageError(f"{program.source.name} declares no property: add one, e.g. "
-                         "`property safe := G !collision`")
+        raise InputError("no property to check: add one, e.g. `property safe := G !collision`",
+                         path=program.source.name)
     scan = request.max_bound is not None
     if scan:
         top = check_bound(request.max_bound)
