@@ -41,8 +41,8 @@ def test_a_seeded_sample_of_the_fuzzer_of_every_command(tmp_path: Path) -> None:
     assert figures["inputs_by_kind"] == {kind: 1 for kind in (
         "valid", "mutant", "soup", "scene", "plan", "run", "lsp", "campaign")}
     commands = set(figures["calls_by_command"])  # (seeds 8-15 draw a plot and a campaign)
-    assert {"check", "compile", "solve", "plot", "run", "fmt", "lsp", "campaign"} <= commands, \
-        commands
+    assert {"check", "compile", "solve", "plot", "run", "fmt", "lsp", "campaign",
+            "verify"} <= commands, commands
     # the language server answered requests of the session (not only the formatting check)
     assert sum(figures["lsp_requests"].values()) > 2, figures["lsp_requests"]
     assert not (tmp_path / "repro").exists()
