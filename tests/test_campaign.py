@@ -404,6 +404,41 @@ def test_a_sweep_needs_known_backends(tmp_path):
     assert str(e.value).startswith(f"{config}:2:12: error: sweep.backends: unknown backend 'z4'")
 
 
+@pytest.mark.parametrize(("value", "shown"), [
+    ("1" + "0" * 400, "100000000000...(401 digits)"), ("inf", "Infinity"), ("1e999", "1E+999")])
+def test_a_number_past_what_a_float_holds_is_a_config_error(tmp_path, value, shown):
+    """Found by benchmarks/fuzz_cli: `max_time` of 10^400 was exit 4 (`OverflowError: int too
+    large to convert to float`), and `inf` was taken: a run without an end."""
+    from cosmop_lang.campaign.config import ConfigError, read_campaign
+
+    config = tmp_path / "c.toml"
+    config.write_text(f'[campaign]\nmax_time = {value}\n[[scenes]]\nexample = "cleanup"\n')
+    with pytest.raises(ConfigError) as e:
+        read_campaign(config)
+    assert str(e.value).splitlines()[0] == (
+        f"{config}:2:12: error: campaign.max_time: must be a finite number, not {shown}")
+    assert e.value.exit_code == 2
+
+
+def test_more_people_than_a_float_holds_is_a_config_error(tmp_path):
+    """Found by benchmarks/fuzz_cli (seed 149947): `humans = [10^400]` ran its task (which
+    failed: they do not fit), then the summary's plot was exit 4 (`OverflowError`)."""
+    from cosmop_lang.campaign.config import ConfigError, read_campaign
+
+    config = tmp_path / "c.toml"
+    config.write_text(f'[campaign]\nhumans = [{"1" + "0" * 400}]\n[[scenes]]\n'
+                      'example = "cleanup"\n')
+    with pytest.raises(ConfigError) as e:
+        read_campaign(config)
+    assert str(e.value).splitlines()[0] == (
+        f"{config}:2:10: error: campaign.humans: at most 100000, not "
+        "100000000000...(401 digits)")
+    with pytest.raises(UsageError) as flag:
+        campaign_main(write_campaign(tmp_path / "w", "1", "0"), seeds=None, humans="100001",
+                      out=tmp_path / "r.jsonl", resume=False, workers=0, scheduler=None)
+    assert str(flag.value) == "error: --humans: at most 100000 people, not 100001"
+
+
 def test_a_task_that_fails_records_its_error_and_the_grid_goes_on(tmp_path, capsys):
     config = write_campaign(tmp_path, "1", "40, 0")  # 40 people do not fit in the 4 m room
     out = tmp_path / "r.jsonl"
@@ -415,4 +450,9 @@ def test_a_task_that_fails_records_its_error_and_the_grid_goes_on(tmp_path, caps
     assert "cannot place 40 people" in failed["error"]["message"]
     assert ran["key"] == "crossing/h0/mixed/default/s1" and ran["completed"]
     assert code == 2
-    assert "**errors** (1): crossing/h40/mixed/default/s1" in capsys.readouterr().out
+    shown = capsys.readouterr()
+    assert "**errors** (1): crossing/h40/mixed/default/s1" in shown.out
+    # the exit 2 says what was wrong, in the `FILE: error:` form (found by benchmarks/fuzz_cli)
+    assert shown.err.splitlines()[-1] == (
+        f"{config}: error: crossing/h40/mixed/default/s1: cannot place 40 people in the free "
+        f"space of {tmp_path / 'scene.toml'}")

@@ -15,7 +15,14 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from .config import CampaignConfig, SweepConfig, parse_int_list, read_campaign, read_sweep
+from .config import (
+    MAX_PEOPLE,
+    CampaignConfig,
+    SweepConfig,
+    parse_int_list,
+    read_campaign,
+    read_sweep,
+)
 from .execute import Job, PlanJob, execute, import_distributed
 from .results import ResultsWriter, check_out_path, read_results
 from .summary import write_summary
@@ -158,6 +165,8 @@ def run_grid(kind: str, config_path: str, jobs: list[Job], plans: dict[str, Plan
             print(f)
         if "plot" in doc:
             _note(doc["plot"])
+        for line in task_error_lines(config_path, ordered):
+            _note(line)
         return int(doc["exit_code"])
     finally:
         handle.done.set()
@@ -168,12 +177,15 @@ def campaign_main(config: Path, *, seeds: str | None, humans: str | None, out: P
                   resume: bool, workers: int | None, scheduler: str | None) -> int:
     """`cosmopc campaign`."""
     from ..backends.registry import default_backend
+    from ..errors import UsageError
 
     cfg = read_campaign(config)
     if seeds is not None:
         cfg.seeds = parse_int_list(seeds, "--seeds")
     if humans is not None:
         cfg.humans = parse_int_list(humans, "--humans")
+        if max(cfg.humans) > MAX_PEOPLE:
+            raise UsageError(f"--humans: at most {MAX_PEOPLE} people, not {max(cfg.humans)}")
     jobs, plans = campaign_jobs(cfg, cfg.backend or default_backend())
     return run_grid("campaign", str(config), jobs, plans, out=out or default_out(config),
                     resume=resume, workers=workers, scheduler=scheduler)
@@ -194,6 +206,21 @@ def sweep_main(config: Path, *, backends: str | None, out: Path | None, resume: 
             get_backend(b)
     return run_grid("sweep", str(config), sweep_jobs(cfg), {}, out=out or default_out(config),
                     resume=resume, workers=workers, scheduler=scheduler)
+
+
+def task_error_lines(config: str, records: list[dict[str, Any]], most: int = 5) -> list[str]:
+    """The errors of failed tasks as `CONFIG: error: TASK: message` lines for stderr (the
+    summary names the tasks only; an exit 2 must say what was wrong)."""
+    failed = [r for r in records if r.get("error") is not None]
+    lines = []
+    for r in failed[:most]:
+        message = str(r["error"].get("message", "")).splitlines()[0] if \
+            r["error"].get("message") else r["error"].get("type", "error")
+        lines.append(f"{config}: error: {r['key']}: {message.removeprefix('error: ')}")
+    if len(failed) > most:
+        lines.append(f"{config}: error: and {len(failed) - most} more failed tasks "
+                     "(their errors are in the results file)")
+    return lines
 
 
 def default_out(config: Path) -> Path:

@@ -9,6 +9,7 @@ worker starts; its texts are then shipped with every task (`tasks.SceneCase`).
 
 from __future__ import annotations
 
+import math
 import re
 import tomllib
 from dataclasses import dataclass, field
@@ -67,6 +68,11 @@ class SweepConfig:
 
 # ---------------------------------------------------------------------------------------------
 # number lists of the command line and the config
+
+
+#: people in one run, at most: more than any scene holds (the plot of the summary, and the
+#: runtime's placement, need a number a float can hold)
+MAX_PEOPLE = 100_000
 
 
 def parse_int_list(text: str, what: str) -> list[int]:
@@ -205,7 +211,8 @@ class _Reader:
                 raise self.error((*where, key), f"unknown key `{key}`{suggest(key, sorted(known))}",
                                  hint="keys here: " + ", ".join(sorted(known)))
 
-    def int_list(self, where: tuple[str | int, ...], value: Any, *, low: int = 0) -> list[int]:
+    def int_list(self, where: tuple[str | int, ...], value: Any, *, low: int = 0,
+                 high: int | None = None) -> list[int]:
         if isinstance(value, str):
             try:
                 values = parse_int_list(value, "this")
@@ -222,6 +229,8 @@ class _Reader:
         bad = [v for v in values if v < low]
         if bad:
             raise self.error(where, f"must be {low} or more, not {bad[0]}")
+        if high is not None and any(v > high for v in values):
+            raise self.error(where, f"at most {high}, not {_short(max(values))}")
         return values
 
     def number(self, where: tuple[str | int, ...], value: Any, *, positive: bool = True) -> float:
@@ -229,7 +238,13 @@ class _Reader:
             raise self.error(where, f"expected a number, not {_describe(value)}")
         if positive and not value > 0:
             raise self.error(where, f"must be positive, not {value}")
-        return float(value)
+        try:
+            number = float(value)
+        except OverflowError:  # a whole number past what a float holds
+            number = math.inf
+        if not math.isfinite(number):
+            raise self.error(where, f"must be a finite number, not {_short(value)}")
+        return number
 
     def string_list(self, where: tuple[str | int, ...], value: Any) -> list[str]:
         if isinstance(value, str):
@@ -336,6 +351,12 @@ class _Reader:
         return tuple(out)
 
 
+def _short(value: Any) -> str:
+    """A number as an error message shows it: its first digits when it has hundreds."""
+    text = str(value)
+    return text if len(text) <= 24 else f"{text[:12]}...({len(text)} digits)"
+
+
 def _describe(value: Any) -> str:
     if isinstance(value, bool):
         return f"the boolean {str(value).lower()}"
@@ -360,7 +381,7 @@ def read_campaign(path: Path) -> CampaignConfig:
     r.unknown_keys(("campaign",), c, {"seeds", "humans", "behaviours", "max_time", "backend",
                                       "timeout", "replan"})
     seeds = r.int_list(("campaign", "seeds"), c.get("seeds", "1-10"))
-    humans = r.int_list(("campaign", "humans"), c.get("humans", [0]))
+    humans = r.int_list(("campaign", "humans"), c.get("humans", [0]), high=MAX_PEOPLE)
     behaviours = r.string_list(("campaign", "behaviours"), c.get("behaviours", ["mixed"]))
     for b in behaviours:
         if b not in BEHAVIOURS:
