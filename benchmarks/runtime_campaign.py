@@ -94,7 +94,9 @@ def campaign(seeds: int, out: Path, budget: float, only: list[str]) -> None:
     with tempfile.TemporaryDirectory() as tmp:
         write_rooms(9, 32.0, Path(tmp))
         cases = {"cleanup": solved(ROOT / "examples" / "cleanup"), "rooms9": solved(Path(tmp))}
-    conditions = [c for c in CONDITIONS if not only or any(o in c.name for o in only)]
+    names = {c.name for c in CONDITIONS}  # an `--only` that is a whole name picks just that one
+    conditions = [c for c in CONDITIONS
+                  if not only or any(o == c.name or (o not in names and o in c.name) for o in only)]
     t0 = time.monotonic()
     for round_ in range(seeds * max(c.every for c in conditions)):
         for cond in conditions:
@@ -148,7 +150,8 @@ def main() -> None:
     ap.add_argument("--budget", type=float, default=float("inf"),
                     help="start no run after this many seconds (wall)")
     ap.add_argument("--only", action="append", default=[],
-                    help="only the conditions whose name contains this (repeatable)")
+                    help="only the conditions whose name contains this, or the one it names "
+                         "exactly (repeatable)")
     ap.add_argument("--table", type=Path, help="print the table of a results file and stop")
     args = ap.parse_args()
     if args.table:
