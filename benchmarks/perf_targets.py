@@ -22,7 +22,6 @@ from __future__ import annotations
 import argparse
 import os
 import random
-import resource
 import shutil
 import subprocess
 import sys
@@ -33,20 +32,9 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from parse_speed import declarations, random_formula  # noqa: E402
+from startup import run_once
 
 TRIVIAL = "var p: bool\nbound 3\nspec F p\n"
-
-
-def run_once(argv: list[str]) -> tuple[float, float, int]:
-    """(wall, CPU of the child and its children, exit code) of one run."""
-    before = resource.getrusage(resource.RUSAGE_CHILDREN)
-    start = time.perf_counter()
-    done = subprocess.run(argv, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
-                          check=False)
-    wall = time.perf_counter() - start
-    after = resource.getrusage(resource.RUSAGE_CHILDREN)
-    cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
-    return wall, cpu, done.returncode
 
 
 def best(argv: list[str], runs: int) -> tuple[float, float, int]:
