@@ -14,6 +14,7 @@ import dataclasses
 import json
 import re
 import tempfile
+import threading
 from pathlib import Path
 from typing import Any
 
@@ -76,6 +77,21 @@ class _Ignored:
 
 class CosmopServer(LanguageServer):
     """The server, its workspace caches and the last analysis of every open document."""
+
+    _reporting = threading.local()
+
+    def report_server_error(self, error: Exception, source: Any) -> None:
+        """pygls's report (a `window/showMessage` to the client), but never from inside itself:
+        when the client has closed the stream (a worker thread answering after `exit`), sending
+        the report fails and is reported again, without end, each failure logged to stderr, and
+        the server cannot finish shutting down."""
+        if getattr(self._reporting, "active", False):
+            return
+        self._reporting.active = True
+        try:
+            super().report_server_error(error, source)
+        finally:
+            self._reporting.active = False
 
     def __init__(self) -> None:
         from importlib.metadata import PackageNotFoundError, version
